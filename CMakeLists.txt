@@ -1,0 +1,48 @@
+# Energy-efficient walking control for a planar 5-link biped: offline gait
+# optimization and receding horizon control on Ceres Solver.
+cmake_minimum_required(VERSION 3.16)
+project(biped_rhc VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(BIPED_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(BIPED_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(BIPED_BUILD_BENCHMARKS "Build the Google Benchmark binaries in tools/ (needs libbenchmark-dev)" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres 2.1 REQUIRED)
+find_package(glog REQUIRED)
+find_package(gflags REQUIRED)
+
+if(BIPED_SANITIZE)
+  # -O1 keeps Jet-heavy tests fast enough; frame pointers give readable reports.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -O1)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Warnings for our own targets only (Eigen and Ceres headers are system headers).
+set(BIPED_WARNINGS -Wall -Wextra)
+
+add_library(biped
+  src/io.cc
+  src/model.cc
+)
+target_include_directories(biped PUBLIC
+  ${PROJECT_SOURCE_DIR}/include
+  ${PROJECT_SOURCE_DIR})  # residuals/ is included as "residuals/..."
+target_link_libraries(biped PUBLIC Ceres::ceres Eigen3::Eigen glog::glog gflags)
+target_compile_options(biped PRIVATE ${BIPED_WARNINGS})
+
+add_subdirectory(tools)
+
+if(BIPED_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,20 @@
+include(GoogleTest)
+
+add_library(biped_test_support INTERFACE)
+target_include_directories(biped_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(biped_test_support INTERFACE biped GTest::gtest GTest::gtest_main)
+
+function(biped_add_test name)
+  add_executable(${name} ${name}.cc)
+  target_link_libraries(${name} PRIVATE biped_test_support)
+  target_compile_options(${name} PRIVATE ${BIPED_WARNINGS})
+  target_compile_definitions(${name} PRIVATE
+    BIPED_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    BIPED_TOOLS_DIR="$<TARGET_FILE_DIR:inspect_model>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+biped_add_test(model_test)
+biped_add_test(io_test)
+biped_add_test(inspect_model_test)
+add_dependencies(inspect_model_test inspect_model)

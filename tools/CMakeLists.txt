@@ -1,0 +1,26 @@
+# Helpers shared by the command-line tools.
+add_library(biped_tool_common STATIC tool_common.cc)
+target_link_libraries(biped_tool_common PUBLIC biped)
+target_compile_options(biped_tool_common PRIVATE ${BIPED_WARNINGS})
+
+function(biped_add_tool name)
+  add_executable(${name} ${name}.cc)
+  target_link_libraries(${name} PRIVATE biped_tool_common)
+  target_compile_options(${name} PRIVATE ${BIPED_WARNINGS})
+endfunction()
+
+biped_add_tool(inspect_model)
+
+if(BIPED_BUILD_BENCHMARKS)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    function(biped_add_benchmark name)
+      add_executable(${name} ${name}.cc)
+      target_link_libraries(${name} PRIVATE biped benchmark::benchmark)
+      target_compile_options(${name} PRIVATE ${BIPED_WARNINGS})
+    endfunction()
+    biped_add_benchmark(bench_model)
+  else()
+    message(STATUS "Google Benchmark not found: benchmark binaries are not built")
+  endif()
+endif()

@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages the project needs, only those missing.
+# Called by reproduce.sh and run_tests.sh; safe to run again.
+set -euo pipefail
+
+packages=(
+  cmake make g++                    # toolchain
+  libceres-dev libeigen3-dev        # solver and linear algebra
+  libgoogle-glog-dev libgflags-dev  # logging and flags
+  libgtest-dev libbenchmark-dev     # tests and benchmarks
+  python3-matplotlib python3-numpy  # figures (run by /usr/bin/python3)
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
+
+echo "install_deps: installing ${missing[*]}" >&2
+sudo_cmd=()
+if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi
+export DEBIAN_FRONTEND=noninteractive
+"${sudo_cmd[@]}" apt-get update -qq
+"${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
