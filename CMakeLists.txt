@@ -30,6 +30,7 @@ endif()
 set(BIPED_WARNINGS -Wall -Wextra)
 
 add_library(biped
+  src/gait.cc
   src/io.cc
   src/model.cc
 )

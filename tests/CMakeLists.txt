@@ -16,5 +16,6 @@ endfunction()
 
 biped_add_test(model_test)
 biped_add_test(io_test)
+biped_add_test(gait_io_test)
 biped_add_test(inspect_model_test)
 add_dependencies(inspect_model_test inspect_model)

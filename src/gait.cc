@@ -1,0 +1,224 @@
+#include "biped/gait.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "biped/io.h"
+#include "glog/logging.h"
+
+namespace biped {
+namespace {
+
+constexpr const char* kRequiredKeys[] = {"T", "N", "vd", "cost"};
+
+// Column names of the node rows: t, then q, qd, qdd and u, five each.
+std::vector<std::string> ColumnNames() {
+  std::vector<std::string> names = {"t"};
+  for (const char* stem : {"q", "qd", "qdd", "u"}) {
+    for (int i = 1; i <= kNumJoints; ++i) names.push_back(stem + std::to_string(i));
+  }
+  return names;
+}
+
+bool ParseNumber(const std::string& text, double* value) {
+  const char* begin = text.c_str();
+  char* end = nullptr;
+  errno = 0;
+  *value = std::strtod(begin, &end);
+  return end != begin && *end == '\0' && errno != ERANGE && std::isfinite(*value);
+}
+
+std::vector<std::string> SplitCsv(const std::string& line) {
+  std::vector<std::string> fields;
+  std::stringstream stream(line);
+  std::string field;
+  while (std::getline(stream, field, ',')) fields.push_back(field);
+  if (!line.empty() && line.back() == ',') fields.push_back("");
+  return fields;
+}
+
+Vec5<double> Hermite(double s, double h, const Vec5<double>& p0, const Vec5<double>& m0,
+                     const Vec5<double>& p1, const Vec5<double>& m1) {
+  const double s2 = s * s, s3 = s2 * s;
+  return (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * h * m0 + (-2 * s3 + 3 * s2) * p1 +
+         (s3 - s2) * h * m1;
+}
+
+}  // namespace
+
+void Gait::SetHeader(const std::string& key, const std::string& value) {
+  for (auto& entry : header) {
+    if (entry.first == key) {
+      entry.second = value;
+      return;
+    }
+  }
+  header.emplace_back(key, value);
+}
+
+GaitState InterpolateGait(const Gait& gait, double t) {
+  CHECK_GE(gait.N, 1);
+  CHECK_EQ(static_cast<int>(gait.nodes.size()), gait.N + 1);
+  const double dt = gait.T / gait.N;
+  const double clamped = std::min(std::max(t, 0.0), gait.T);
+  const int j = std::min(static_cast<int>(clamped / dt), gait.N - 1);
+  const double s = (clamped - j * dt) / dt;
+  const GaitNode& a = gait.nodes[j];
+  const GaitNode& b = gait.nodes[j + 1];
+  GaitState state;
+  state.q = Hermite(s, dt, a.q, a.qd, b.q, b.qd);
+  state.qd = Hermite(s, dt, a.qd, a.qdd, b.qd, b.qdd);
+  state.u = (1 - s) * a.u + s * b.u;
+  return state;
+}
+
+bool ParseGait(const std::string& text, const std::string& name, Gait* gait,
+               std::string* error) {
+  *gait = Gait();
+  std::stringstream stream(text);
+  std::string line;
+  int line_number = 0;
+  auto fail = [&](const std::string& what) {
+    *error = name + ":" + std::to_string(line_number) + ": " + what;
+    return false;
+  };
+
+  // Header: "# key=value" lines.
+  std::map<std::string, double> values;
+  bool have_columns = false;
+  std::vector<int> column_of;  // index in ColumnNames() -> index in the row
+  size_t row_width = 0;
+  const std::vector<std::string> names = ColumnNames();
+  while (std::getline(stream, line)) {
+    ++line_number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    if (line[0] == '#') {
+      if (have_columns) return fail("header line after the column names");
+      const std::string body = line.substr(line.find_first_not_of("# "));
+      const size_t eq = body.find('=');
+      if (eq == std::string::npos || eq == 0) return fail("expected '# key=value'");
+      const std::string key = body.substr(0, eq), value = body.substr(eq + 1);
+      gait->header.emplace_back(key, value);
+      double number;
+      if (ParseNumber(value, &number)) values[key] = number;
+      continue;
+    }
+    if (!have_columns) {
+      for (const char* key : kRequiredKeys) {
+        if (!values.count(key)) {
+          return fail(std::string("missing or non-numeric header '# ") + key + "=...'");
+        }
+      }
+      gait->T = values["T"];
+      gait->vd = values["vd"];
+      gait->cost = values["cost"];
+      const double n = values["N"];
+      if (!(gait->T > 0)) return fail("T must be > 0");
+      if (n != std::floor(n) || n < 2 || n > 1e6) return fail("N must be an integer >= 2");
+      gait->N = static_cast<int>(n);
+      const std::vector<std::string> header = SplitCsv(line);
+      row_width = header.size();
+      column_of.assign(names.size(), -1);
+      for (size_t c = 0; c < header.size(); ++c) {
+        const auto it = std::find(names.begin(), names.end(), header[c]);
+        if (it != names.end()) column_of[it - names.begin()] = static_cast<int>(c);
+      }
+      for (size_t k = 0; k < names.size(); ++k) {
+        if (column_of[k] < 0) return fail("missing column '" + names[k] + "'");
+      }
+      have_columns = true;
+      continue;
+    }
+    const std::vector<std::string> fields = SplitCsv(line);
+    if (fields.size() != row_width) {
+      return fail("expected " + std::to_string(row_width) + " fields, got " +
+                  std::to_string(fields.size()));
+    }
+    std::vector<double> row(names.size());
+    for (size_t k = 0; k < names.size(); ++k) {
+      if (!ParseNumber(fields[column_of[k]], &row[k])) {
+        return fail("column '" + names[k] + "': '" + fields[column_of[k]] +
+                    "' is not a finite number");
+      }
+    }
+    if (static_cast<int>(gait->nodes.size()) > gait->N) {
+      return fail("more than N + 1 = " + std::to_string(gait->N + 1) + " rows");
+    }
+    GaitNode node;
+    node.t = row[0];
+    for (int i = 0; i < kNumJoints; ++i) {
+      node.q(i) = row[1 + i];
+      node.qd(i) = row[6 + i];
+      node.qdd(i) = row[11 + i];
+      node.u(i) = row[16 + i];
+    }
+    const int j = static_cast<int>(gait->nodes.size());
+    const double expected_t = j * gait->T / gait->N;
+    if (std::abs(node.t - expected_t) > 1e-9 * std::max(1.0, gait->T)) {
+      return fail("t = " + FormatDouble(node.t) + " but row " + std::to_string(j) +
+                  " should be at j T / N = " + FormatDouble(expected_t));
+    }
+    gait->nodes.push_back(node);
+  }
+  if (!have_columns) return fail("no column header row");
+  if (static_cast<int>(gait->nodes.size()) != gait->N + 1) {
+    return fail("expected N + 1 = " + std::to_string(gait->N + 1) + " rows, got " +
+                std::to_string(gait->nodes.size()));
+  }
+  return true;
+}
+
+bool ReadGaitFile(const std::string& path, Gait* gait, std::string* error) {
+  std::ifstream in(path);
+  if (!in) {
+    *error = path + ":0: cannot open: " + std::strerror(errno);
+    return false;
+  }
+  std::stringstream text;
+  text << in.rdbuf();
+  return ParseGait(text.str(), path, gait, error);
+}
+
+std::string FormatGait(const Gait& gait) {
+  // T, N, vd and cost first, from the fields; then any other header entries.
+  std::string out = "# T=" + FormatDouble(gait.T) + "\n# N=" + std::to_string(gait.N) +
+                    "\n# vd=" + FormatDouble(gait.vd) + "\n# cost=" + FormatDouble(gait.cost) +
+                    "\n";
+  for (const auto& [key, value] : gait.header) {
+    if (std::find(std::begin(kRequiredKeys), std::end(kRequiredKeys), key) ==
+        std::end(kRequiredKeys)) {
+      out += "# " + key + "=" + value + "\n";
+    }
+  }
+  const std::vector<std::string> names = ColumnNames();
+  for (size_t k = 0; k < names.size(); ++k) out += (k ? "," : "") + names[k];
+  out += "\n";
+  for (const GaitNode& node : gait.nodes) {
+    out += FormatDouble(node.t);
+    for (const Vec5<double>* v : {&node.q, &node.qd, &node.qdd, &node.u}) {
+      for (int i = 0; i < kNumJoints; ++i) out += "," + FormatDouble((*v)(i));
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+bool WriteGaitFile(const std::string& path, const Gait& gait, std::string* error) {
+  return WriteFileAtomically(path, FormatGait(gait), error);
+}
+
+double GaitPeriodicityError(const BipedModel& model, const Gait& gait) {
+  const GaitNode& first = gait.nodes.front();
+  const GaitNode& last = gait.nodes.back();
+  const ImpactResult<double> impact = model.Impact(last.q, last.qd);
+  return std::max((first.q - impact.q_plus).cwiseAbs().maxCoeff(),
+                  (first.qd - impact.qd_plus).cwiseAbs().maxCoeff());
+}
+
+}  // namespace biped
