@@ -31,6 +31,7 @@ set(BIPED_WARNINGS -Wall -Wextra)
 
 add_library(biped
   src/gait.cc
+  src/gait_problem.cc
   src/io.cc
   src/model.cc
 )

@@ -7,12 +7,8 @@
 namespace biped {
 namespace {
 
-// Table 2's qf: absolute link angles theta1..theta4 of the pre-impact posture
-// (theta5 is recomputed so that the swing foot is on the ground).
-constexpr double kTable2Theta1 = 0.32;
-constexpr double kTable2Theta2 = 0.25;
-constexpr double kTable2Theta3 = 0.09;
-constexpr double kTable2Theta4 = -0.32;
+// Table 2's qf: absolute link angles theta1..theta5 of the pre-impact posture.
+constexpr double kTable2Qf[kNumJoints] = {0.32, 0.25, 0.09, -0.32, -0.25};
 
 }  // namespace
 
@@ -96,20 +92,26 @@ Mat5<double> BipedModel::RelabelMatrix() {
   return r;
 }
 
-Vec5<double> PaperPreImpactPosture(const BipedModel& model) {
+bool PreImpactPostureFromAbsoluteAngles(const BipedModel& model, const Vec5<double>& theta,
+                                        Vec5<double>* q) {
   const double lc = model.parameters().calf.length_m;
   const double lt = model.parameters().thigh.length_m;
-  const double cos_theta5 = (lc * std::cos(kTable2Theta1) +
-                             lt * std::cos(kTable2Theta2) -
-                             lt * std::cos(kTable2Theta4)) / lc;
-  CHECK_LE(std::abs(cos_theta5), 1.0)
-      << "Table 2's qf cannot touch the ground with these link lengths";
-  const double theta5 = -std::acos(cos_theta5);
-  const Vec5<double> theta(kTable2Theta1, kTable2Theta2, kTable2Theta3,
-                           kTable2Theta4, theta5);
+  const double cos_theta5 =
+      (lc * std::cos(theta(0)) + lt * std::cos(theta(1)) - lt * std::cos(theta(3))) / lc;
+  if (!(std::abs(cos_theta5) <= 1.0)) return false;
+  Vec5<double> projected = theta;
+  projected(4) = std::copysign(std::acos(cos_theta5), theta(4));
+  (*q)(0) = projected(0);
+  for (int i = 1; i < kNumJoints; ++i) (*q)(i) = projected(i) - projected(i - 1);
+  return true;
+}
+
+Vec5<double> PaperPreImpactAbsoluteAngles() { return Vec5<double>(kTable2Qf); }
+
+Vec5<double> PaperPreImpactPosture(const BipedModel& model) {
   Vec5<double> q;
-  q(0) = theta(0);
-  for (int i = 1; i < kNumJoints; ++i) q(i) = theta(i) - theta(i - 1);
+  CHECK(PreImpactPostureFromAbsoluteAngles(model, PaperPreImpactAbsoluteAngles(), &q))
+      << "Table 2's qf cannot touch the ground with these link lengths";
   return q;
 }
 

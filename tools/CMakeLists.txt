@@ -10,6 +10,7 @@ function(biped_add_tool name)
 endfunction()
 
 biped_add_tool(inspect_model)
+biped_add_tool(optimize_gait)
 
 if(BIPED_BUILD_BENCHMARKS)
   find_package(benchmark QUIET)

@@ -29,6 +29,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include "Eigen/Core"
 #include "Eigen/Cholesky"
@@ -202,12 +203,18 @@ class BipedModel {
   std::array<double, kNumJoints> inertia_;
 };
 
-// The paper's pre-impact posture qf (Table 2) in relative coordinates.  The
-// table lists absolute link angles theta1..theta5 with two decimals; the swing
-// calf alone is rotated so that the swing foot touches the ground
-// (CONVENTIONS.md):
-//   theta5 = -arccos((lc cos theta1 + lt cos theta2 - lt cos theta4) / lc).
+// A pre-impact posture from absolute link angles theta1..theta5 (the way
+// Table 2 lists qf), with the swing calf alone rotated so that the swing foot
+// touches the ground (CONVENTIONS.md):
+//   theta5 = sign(theta5) arccos((lc cos theta1 + lt cos theta2 - lt cos theta4) / lc),
+// returned in relative coordinates.  False if no swing-calf angle reaches the
+// ground.
+bool PreImpactPostureFromAbsoluteAngles(const BipedModel& model, const Vec5<double>& theta,
+                                        Vec5<double>* q);
+// Table 2's qf = [0.32, 0.25, 0.09, -0.32, -0.25] through the projection above.
 Vec5<double> PaperPreImpactPosture(const BipedModel& model);
+// Table 2's qf as printed (absolute link angles).
+Vec5<double> PaperPreImpactAbsoluteAngles();
 
 // Pitch of the left thigh, eq. 33: theta2 while the left leg is in stance,
 // theta4 while it swings; the rate is the matching derivative.

@@ -1,0 +1,92 @@
+// The paper's midpoint discretization (eq. 12-14) on the uniform grid
+// t_j = j dt, dt = T / N, and the weights of the discretized costs.
+//
+//   qd(j - 1/2) = (q(j) - q(j-1)) / dt                                (12)
+//   qd(j)       = (qd(j - 1/2) + qd(j + 1/2)) / 2
+//               = (q(j+1) - q(j-1)) / (2 dt)                          (13)
+//   qdd(j)      = (qd(j + 1/2) - qd(j - 1/2)) / dt
+//               = (q(j+1) - 2 q(j) + q(j-1)) / dt^2                   (14)
+//
+// The last node has no q(N+1); CONVENTIONS.md forms its velocity from the
+// trajectory itself by the second-order backward difference
+//
+//   qd(N) = (3 q(N) - 4 q(N-1) + q(N-2)) / (2 dt).
+//
+// Node weights: eq. 15 (gait, infinite horizon) and eq. 30 (RHC):
+//
+//   w_j = eps^(j dt) dt / (1 - eps^T)    (infinite horizon, eq. 15)
+//   w_j = eps^(j dt) dt                  (finite horizon, eq. 30)
+#ifndef BIPED_RESIDUALS_DISCRETIZATION_H_
+#define BIPED_RESIDUALS_DISCRETIZATION_H_
+
+#include <cmath>
+
+#include "biped/model.h"
+#include "glog/logging.h"
+
+namespace biped {
+
+// eq. 13 and 14 at an interior node.
+template <typename T>
+void CentralDerivatives(const T* q_prev, const T* q, const T* q_next, const T& dt,
+                        Vec5<T>* qd, Vec5<T>* qdd) {
+  for (int i = 0; i < kNumJoints; ++i) {
+    (*qd)(i) = (q_next[i] - q_prev[i]) / (2.0 * dt);
+    (*qdd)(i) = (q_next[i] - 2.0 * q[i] + q_prev[i]) / (dt * dt);
+  }
+}
+
+// eq. 13 alone.
+template <typename T>
+Vec5<T> CentralVelocity(const T* q_prev, const T* q_next, const T& dt) {
+  Vec5<T> qd;
+  for (int i = 0; i < kNumJoints; ++i) qd(i) = (q_next[i] - q_prev[i]) / (2.0 * dt);
+  return qd;
+}
+
+// The last node's velocity (CONVENTIONS.md).
+template <typename T>
+Vec5<T> BackwardVelocity(const T* q_back2, const T* q_back1, const T* q, const T& dt) {
+  Vec5<T> qd;
+  for (int i = 0; i < kNumJoints; ++i) {
+    qd(i) = (3.0 * q[i] - 4.0 * q_back1[i] + q_back2[i]) / (2.0 * dt);
+  }
+  return qd;
+}
+
+template <typename T>
+Vec5<T> ToVec5(const T* v) {
+  return Eigen::Map<const Vec5<T>>(v);
+}
+
+// w_j of eq. 15 / eq. 30, a function of the (possibly variable) duration of
+// the discretized interval: T for the gait, Tc for the RHC.
+class NodeWeight {
+ public:
+  enum class Horizon { kInfinite, kFinite };
+  NodeWeight(int node, int num_intervals, double epsilon, Horizon horizon)
+      : node_(node), num_intervals_(num_intervals), log_epsilon_(std::log(epsilon)),
+        horizon_(horizon) {
+    CHECK_GT(num_intervals, 0);
+    CHECK(epsilon > 0.0 && epsilon < 1.0);
+  }
+
+  template <typename T>
+  T operator()(const T& duration) const {
+    using std::exp;
+    const T dt = duration / double(num_intervals_);
+    T w = exp(log_epsilon_ * double(node_) * dt) * dt;
+    if (horizon_ == Horizon::kInfinite) w /= 1.0 - exp(log_epsilon_ * duration);
+    return w;
+  }
+
+ private:
+  int node_;
+  int num_intervals_;
+  double log_epsilon_;
+  Horizon horizon_;
+};
+
+}  // namespace biped
+
+#endif  // BIPED_RESIDUALS_DISCRETIZATION_H_

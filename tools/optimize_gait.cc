@@ -1,0 +1,271 @@
+// optimize_gait: finds the symmetric, periodic, low-torque walking gait of the
+// paper's §3.1 (eq. 11-26) with Ceres, and writes it as a gait file.
+//
+//   optimize_gait --flagfile=data/paper_gait.flags --out=data/gait_vd0.5.csv
+//   optimize_gait --vd=0.5 --out=gait.csv --full_report
+//
+// Prints every continuation stage (penalty weights, violations, J1 and Ceres'
+// BriefReport), then the final constraint violations, the physical checks, T,
+// step length, mean speed, J1 and the wall time.  Exits 1 (with the
+// violations) if the tolerances are not met, 2 on a bad flag.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "biped/gait_problem.h"
+#include "biped/io.h"
+#include "biped/model.h"
+#include "gflags/gflags.h"
+#include "tool_common.h"
+
+// Table 2 (the defaults are the paper's; data/paper_gait.flags lists them).
+DEFINE_int32(N, 50, "number of intervals N (even, >= 2; the clearance node is N/2)");
+DEFINE_double(vd, 0.5, "desired walking speed vd (m/s, > 0)");
+DEFINE_double(wu, 1e-4, "weight wu of the squared torques (>= 0)");
+DEFINE_double(wv, 1e2, "weight wv of the squared speed error (>= 0)");
+DEFINE_double(wr, 1e-6, "weight wr of the squared horizontal ground reaction (>= 0)");
+DEFINE_double(epsilon, std::exp(-1.0), "discount factor epsilon, in (0, 1)");
+DEFINE_string(qf, "0.32,0.25,0.09,-0.32,-0.25",
+              "pre-impact posture as Table 2 lists it: absolute link angles "
+              "theta1..theta5 (rad); theta5 is recomputed so that the swing foot touches "
+              "the ground");
+DEFINE_string(x_min, "-0.8,-0.8,-0.8,-0.8,0,-5,-5,-5,-5,-5",
+              "lower bounds of x = (q1..q5 [rad, relative], qd1..qd5 [rad/s])");
+DEFINE_string(x_max, "0.8,0,0.8,0.8,0.8,5,5,5,5,5",
+              "upper bounds of x = (q1..q5 [rad, relative], qd1..qd5 [rad/s])");
+DEFINE_string(u_min, "0,-500,-500,-500,-500",
+              "lower torque bounds u1..u5 (N*m); u_min = u_max holds a torque constant");
+DEFINE_string(u_max, "0,500,500,500,500", "upper torque bounds u1..u5 (N*m)");
+DEFINE_double(clearance_m, 0.05, "foot clearance p2v(N/2) (m, eq. 24)");
+DEFINE_double(T_min_s, 0.2, "lower bound of the step duration T (s, > 0)");
+DEFINE_double(T_max_s, 3.0, "upper bound of the step duration T (s)");
+
+// How it is solved.
+DEFINE_int32(max_stages, 25, "most continuation stages (Ceres solves)");
+DEFINE_int32(max_iterations, 200, "most Levenberg-Marquardt iterations per stage");
+DEFINE_double(initial_rho_scale, 1.0,
+              "factor on every family's initial penalty weight (dynamics 1e-2, periodicity "
+              "1, joint rates 1e-2, foot height 1e2, joint limits 1; > 0)");
+DEFINE_bool(q_box_as_bounds, false,
+            "impose the q box as Ceres parameter bounds (with an active set) instead of "
+            "augmented-Lagrangian residuals; slower, for comparison");
+DEFINE_double(rho_growth, 10.0, "factor on a penalty weight whose family stalls (> 1)");
+DEFINE_string(linear_solver, "sparse_schur",
+              "Ceres linear solver: sparse_schur, dense_schur, iterative_schur, "
+              "sparse_normal_cholesky, dense_qr, dense_normal_cholesky");
+DEFINE_string(sparse_library, "suite_sparse",
+              "sparse backend: suite_sparse, cx_sparse, eigen_sparse");
+DEFINE_int32(num_threads, 1, "threads for Ceres (>= 1)");
+DEFINE_int32(perturb_seed, -1,
+             "if >= 0, perturb the interpolated initial guess with this random seed");
+DEFINE_double(perturb_q_rad, 0.05, "perturbation of every q(j) (uniform, +- rad)");
+DEFINE_double(perturb_u_nm, 10.0, "perturbation of every u(j) (uniform, +- N*m)");
+DEFINE_double(perturb_t_fraction, 0.1, "perturbation of T (uniform, +- fraction)");
+
+// Output.
+DEFINE_string(out, "", "gait file to write (CONVENTIONS.md); empty: write nothing");
+DEFINE_bool(full_report, false, "print Ceres' FullReport of the last stage");
+DEFINE_bool(progress, false, "print Ceres' per-iteration table of every stage");
+
+namespace biped {
+namespace {
+
+std::vector<double> ParseListFlag(const char* name, const std::string& text, int count) {
+  std::vector<double> values;
+  std::string why;
+  if (!tools::ParseFiniteList(text, count, &values, &why)) tools::FlagError(name, why);
+  return values;
+}
+
+void RequireFinite(const char* name, double value) {
+  if (!std::isfinite(value)) tools::FlagError(name, "must be a finite number");
+}
+
+GaitProblemOptions OptionsFromFlags(const BipedModel& model) {
+  GaitProblemOptions o;
+  for (const auto& [name, value] :
+       std::vector<std::pair<const char*, double>>{{"vd", FLAGS_vd}, {"wu", FLAGS_wu},
+                                                   {"wv", FLAGS_wv}, {"wr", FLAGS_wr},
+                                                   {"epsilon", FLAGS_epsilon},
+                                                   {"clearance_m", FLAGS_clearance_m},
+                                                   {"T_min_s", FLAGS_T_min_s},
+                                                   {"T_max_s", FLAGS_T_max_s},
+                                                   {"initial_rho_scale", FLAGS_initial_rho_scale},
+                                                   {"rho_growth", FLAGS_rho_growth}}) {
+    RequireFinite(name, value);
+  }
+  if (FLAGS_N < 2) tools::FlagError("N", "must be >= 2, got " + std::to_string(FLAGS_N));
+  if (FLAGS_N % 2 != 0) {
+    tools::FlagError("N", "must be even (the clearance node is N/2), got " +
+                              std::to_string(FLAGS_N));
+  }
+  if (!(FLAGS_vd > 0)) tools::FlagError("vd", "must be > 0, got " + FormatDouble(FLAGS_vd));
+  if (!(FLAGS_epsilon > 0 && FLAGS_epsilon < 1)) {
+    tools::FlagError("epsilon", "must be in (0, 1), got " + FormatDouble(FLAGS_epsilon));
+  }
+  for (const auto& [name, value] : std::vector<std::pair<const char*, double>>{
+           {"wu", FLAGS_wu}, {"wv", FLAGS_wv}, {"wr", FLAGS_wr}}) {
+    if (value < 0) tools::FlagError(name, "must be >= 0, got " + FormatDouble(value));
+  }
+  if (!(FLAGS_clearance_m >= 0)) tools::FlagError("clearance_m", "must be >= 0");
+  if (!(FLAGS_T_min_s > 0)) tools::FlagError("T_min_s", "must be > 0");
+  if (!(FLAGS_T_max_s > FLAGS_T_min_s)) tools::FlagError("T_max_s", "must be above --T_min_s");
+  if (FLAGS_max_stages < 1) tools::FlagError("max_stages", "must be >= 1");
+  if (FLAGS_max_iterations < 1) tools::FlagError("max_iterations", "must be >= 1");
+  if (!(FLAGS_initial_rho_scale > 0)) tools::FlagError("initial_rho_scale", "must be > 0");
+  if (!(FLAGS_rho_growth > 1)) tools::FlagError("rho_growth", "must be > 1");
+  if (FLAGS_num_threads < 1) tools::FlagError("num_threads", "must be >= 1");
+
+  o.num_intervals = FLAGS_N;
+  o.vd_mps = FLAGS_vd;
+  o.wu = FLAGS_wu;
+  o.wv = FLAGS_wv;
+  o.wr = FLAGS_wr;
+  o.epsilon = FLAGS_epsilon;
+  o.clearance_m = FLAGS_clearance_m;
+  o.min_duration_s = FLAGS_T_min_s;
+  o.max_duration_s = FLAGS_T_max_s;
+
+  const std::vector<double> x_min = ParseListFlag("x_min", FLAGS_x_min, 2 * kNumJoints);
+  const std::vector<double> x_max = ParseListFlag("x_max", FLAGS_x_max, 2 * kNumJoints);
+  const std::vector<double> u_min = ParseListFlag("u_min", FLAGS_u_min, kNumJoints);
+  const std::vector<double> u_max = ParseListFlag("u_max", FLAGS_u_max, kNumJoints);
+  for (int i = 0; i < 2 * kNumJoints; ++i) {
+    if (x_min[i] > x_max[i]) {
+      tools::FlagError("x_min", "entry " + std::to_string(i + 1) + " (" +
+                                    FormatDouble(x_min[i]) + ") is above --x_max's (" +
+                                    FormatDouble(x_max[i]) + ")");
+    }
+  }
+  for (int i = 0; i < kNumJoints; ++i) {
+    if (u_min[i] > u_max[i]) {
+      tools::FlagError("u_min", "entry " + std::to_string(i + 1) + " (" +
+                                    FormatDouble(u_min[i]) + ") is above --u_max's (" +
+                                    FormatDouble(u_max[i]) + ")");
+    }
+    o.state_bounds.q_min(i) = x_min[i];
+    o.state_bounds.q_max(i) = x_max[i];
+    o.state_bounds.qd_min(i) = x_min[kNumJoints + i];
+    o.state_bounds.qd_max(i) = x_max[kNumJoints + i];
+    o.torque_bounds.u_min(i) = u_min[i];
+    o.torque_bounds.u_max(i) = u_max[i];
+  }
+  const std::vector<double> theta = ParseListFlag("qf", FLAGS_qf, kNumJoints);
+  if (!PreImpactPostureFromAbsoluteAngles(model, Vec5<double>(theta.data()), &o.qf)) {
+    tools::FlagError("qf", "no swing-calf angle puts the swing foot on the ground");
+  }
+  if (!o.state_bounds.Contains(o.qf, Vec5<double>::Zero())) {
+    tools::FlagError("qf", "the projected posture q = " + FormatDouble(o.qf(0)) + "," +
+                               FormatDouble(o.qf(1)) + "," + FormatDouble(o.qf(2)) + "," +
+                               FormatDouble(o.qf(3)) + "," + FormatDouble(o.qf(4)) +
+                               " (relative) is outside --x_min/--x_max");
+  }
+
+  o.max_stages = FLAGS_max_stages;
+  o.max_iterations_per_stage = FLAGS_max_iterations;
+  for (double& rho : o.initial_rho) rho *= FLAGS_initial_rho_scale;
+  o.rho_growth = FLAGS_rho_growth;
+  o.num_threads = FLAGS_num_threads;
+  o.q_box_as_bounds = FLAGS_q_box_as_bounds;
+  o.log_iterations = FLAGS_progress;
+  if (!ceres::StringToLinearSolverType(FLAGS_linear_solver,
+                                       &o.linear_solver)) {
+    tools::FlagError("linear_solver", "unknown solver '" + FLAGS_linear_solver + "'");
+  }
+  if (!ceres::StringToSparseLinearAlgebraLibraryType(
+          FLAGS_sparse_library, &o.sparse_library)) {
+    tools::FlagError("sparse_library", "unknown library '" + FLAGS_sparse_library + "'");
+  }
+  const std::string invalid = o.Validate();
+  if (!invalid.empty()) tools::InputError(invalid);
+  return o;
+}
+
+void PrintViolations(const ConstraintViolations& v, const GaitProblemOptions& o) {
+  std::printf("constraint violations (tolerance):\n");
+  std::printf("  dynamics eq. 18     %.3e N*m (%.0e)\n", v.dynamics_nm, o.dynamics_tolerance_nm);
+  std::printf("  periodicity eq. 21  %.3e (%.0e)\n", v.periodicity, o.periodicity_tolerance);
+  std::printf("  final posture eq. 20 %.3e (%.0e)\n", v.final_posture, o.periodicity_tolerance);
+  std::printf("  joint rates eq. 22  %.3e rad/s (%.0e)\n", v.joint_rate_radps,
+              o.inequality_tolerance);
+  std::printf("  clearance eq. 24    %.3e m (%.0e)\n", v.clearance_m, o.inequality_tolerance);
+  std::printf("  foot below ground   %.3e m (%.0e)\n", v.foot_below_ground_m,
+              o.inequality_tolerance);
+  std::printf("  q box, u box        %.3e, %.3e\n", v.q_box, v.u_box);
+}
+
+int Run() {
+  const BipedModel model;
+  const GaitProblemOptions options = OptionsFromFlags(model);
+  GaitProblem problem(model, options);
+  if (FLAGS_perturb_seed >= 0) {
+    problem.PerturbGuess(static_cast<unsigned>(FLAGS_perturb_seed), FLAGS_perturb_q_rad,
+                         FLAGS_perturb_u_nm, FLAGS_perturb_t_fraction);
+  }
+  std::printf("initial guess: T = %.6f s, J1 = %.6f\n", problem.duration_s(), problem.CostJ1());
+  const GaitSolveResult result = problem.Solve([](const StageReport& stage) {
+    std::printf("%s\n    %s\n", FormatStage(stage).c_str(),
+                stage.summary.BriefReport().c_str());
+    std::fflush(stdout);
+  });
+  if (FLAGS_full_report && !result.stages.empty()) {
+    std::printf("%s\n", result.stages.back().summary.FullReport().c_str());
+  }
+
+  const ConstraintViolations v = problem.Violations();
+  PrintViolations(v, options);
+  const PhysicalValidity pv = problem.Validity();
+  std::printf("physical validity:\n");
+  std::printf("  min stance f1v          %.3f N (> 0 needed)\n", pv.min_normal_force_n);
+  std::printf("  max stance |f1h|/f1v    %.4f\n", pv.max_friction_ratio);
+  std::printf("  impact impulse          (%.4f, %.4f) N*s (vertical > 0 needed)\n",
+              pv.impact_impulse_ns(0), pv.impact_impulse_ns(1));
+  std::printf("  impact |Ix|/Iy          %.4f\n", pv.impact_friction_ratio);
+  std::printf("  old stance foot after   (%.4f, %.4f) m/s (upward needed)\n",
+              pv.old_stance_foot_velocity_mps(0), pv.old_stance_foot_velocity_mps(1));
+  const double step = problem.StepLength();
+  std::printf("T = %.17g s\nstep length = %.17g m\nmean speed = %.17g m/s\nJ1 = %.17g\n",
+              problem.duration_s(), step, step / problem.duration_s(), problem.CostJ1());
+  std::printf("stages = %zu, iterations = %d, wall time = %.4f s\n", result.stages.size(),
+              result.total_iterations, result.wall_time_s);
+
+  if (!result.converged || !pv.Holds()) {
+    std::fprintf(stderr, "%s: %s\n", tools::ToolName().c_str(),
+                 !result.converged ? "tolerances not met (violations above); no gait written"
+                                   : "the gait breaks a contact assumption; no gait written");
+    return tools::kExitFailure;
+  }
+  if (!FLAGS_out.empty()) {
+    Gait gait = problem.ToGait();
+    gait.SetHeader("step_length", FormatDouble(step));
+    gait.SetHeader("mean_speed", FormatDouble(step / problem.duration_s()));
+    gait.SetHeader("wu", FormatDouble(options.wu));
+    gait.SetHeader("wv", FormatDouble(options.wv));
+    gait.SetHeader("wr", FormatDouble(options.wr));
+    gait.SetHeader("epsilon", FormatDouble(options.epsilon));
+    gait.SetHeader("clearance_m", FormatDouble(options.clearance_m));
+    gait.SetHeader("dynamics_defect_nm", FormatDouble(v.dynamics_nm));
+    gait.SetHeader("periodicity_error", FormatDouble(v.periodicity));
+    std::string error;
+    if (!WriteGaitFile(FLAGS_out, gait, &error)) {
+      std::fprintf(stderr, "%s: --out: %s\n", tools::ToolName().c_str(), error.c_str());
+      return tools::kExitFailure;
+    }
+    std::printf("wrote %s\n", FLAGS_out.c_str());
+  }
+  return tools::kExitOk;
+}
+
+}  // namespace
+}  // namespace biped
+
+int main(int argc, char** argv) {
+  biped::tools::InitTool(
+      "optimize the paper's periodic walking gait (eq. 11-26) and write a gait file\n"
+      "  optimize_gait --flagfile=data/paper_gait.flags --out=gait.csv",
+      &argc, &argv);
+  return biped::Run();
+}
