@@ -1,13 +1,15 @@
 // Friction term of the Lagrangian (eq. 16) at node j, weighted as in eq. 15/30:
 //
-//   r = sqrt(wr w_j(T)) f1h(x(j), u(j)),
+//   r = sqrt(wr w_j(T)) f1h(q(j), qd(j), qdd(j)),
 //
-// the horizontal ground reaction at the stance foot under the motion the
-// torques produce (the paper's "inverse dynamics of the robot"):
-//   qdd = M^-1 (u - h),   f1 = sum_k m_k pddot_k + m_tot g (0, 1)
-// (BipedModel::GroundReaction), with qd(j) by eq. 13.
+// the horizontal ground reaction at the stance foot by the inverse dynamics
+// of the robot, as the paper computes it: with qd(j), qdd(j) of eq. 13-14,
+//   f1 = sum_k m_k pddot_k + m_tot g (0, 1)     (BipedModel::GroundReaction).
+// On the feasible set of eq. 18, qdd(j) = M^-1 (u(j) - h), so this equals
+// f1h(x(j), u(j)) of the forward dynamics and the constrained optimum is the
+// same; it needs no 5x5 solve and does not depend on u(j).
 //
-// Parameters: q(j-1) [5], q(j) [5], q(j+1) [5], u(j) [5], T [1].  Residuals: 1.
+// Parameters: q(j-1) [5], q(j) [5], q(j+1) [5], T [1].  Residuals: 1.
 #ifndef BIPED_RESIDUALS_FRICTION_COST_H_
 #define BIPED_RESIDUALS_FRICTION_COST_H_
 
@@ -25,22 +27,21 @@ class FrictionCost {
       : model_(model), num_intervals_(num_intervals), weight_(weight), wr_(wr) {}
 
   template <typename T>
-  bool operator()(const T* q_prev, const T* q, const T* q_next, const T* u, const T* duration,
+  bool operator()(const T* q_prev, const T* q, const T* q_next, const T* duration,
                   T* residual) const {
     using std::sqrt;
     const T dt = duration[0] / double(num_intervals_);
-    const Vec5<T> qd = CentralVelocity(q_prev, q_next, dt);
-    const Vec5<T> qv = ToVec5(q);
+    Vec5<T> qd, qdd;
+    CentralDerivatives(q_prev, q, q_next, dt, &qd, &qdd);
     const Vec2<T> no_force(T(0.0), T(0.0));
-    const Vec5<T> qdd = model_->ForwardDynamics(qv, qd, ToVec5(u), no_force);
     residual[0] = sqrt(wr_ * weight_(duration[0])) *
-                  model_->GroundReaction(qv, qd, qdd, no_force)(0);
+                  model_->GroundReaction(ToVec5(q), qd, qdd, no_force)(0);
     return true;
   }
 
   static ceres::CostFunction* Create(const BipedModel* model, int num_intervals,
                                      const NodeWeight& weight, double wr) {
-    return new ceres::AutoDiffCostFunction<FrictionCost, 1, 5, 5, 5, 5, 1>(
+    return new ceres::AutoDiffCostFunction<FrictionCost, 1, 5, 5, 5, 1>(
         new FrictionCost(model, num_intervals, weight, wr));
   }
 

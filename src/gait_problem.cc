@@ -229,7 +229,7 @@ void GaitProblem::Build() {
         Q(j + 1), T));
     blocks_->cost_blocks.push_back(
         p.AddResidualBlock(FrictionCost::Create(&model_, n, w, options_.wr), nullptr, Q(j - 1),
-                           Q(j), Q(j + 1), U(j), T));
+                           Q(j), Q(j + 1), T));
     blocks_->dynamics_penalty.push_back(
         std::make_unique<DynamicsResidual::PenaltyType>(ConstraintKind::kEquality));
     auto* dynamics = DynamicsResidual::Create(&model_, n, blocks_->dynamics_penalty.back().get());
@@ -291,10 +291,16 @@ ceres::Solver::Options GaitProblem::SolverOptions() const {
   o.sparse_linear_algebra_library_type = options_.sparse_library;
   o.num_threads = options_.num_threads;
   o.max_num_iterations = options_.max_iterations_per_stage;
-  // Each stage must be solved well for the multiplier update to be right.
-  o.function_tolerance = 1e-16;
+  // Ceres follows every step on a problem with bounds by a projected line
+  // search that evaluates the Jacobian again.  The bounds left (u, T) are not
+  // active at the gait, and a step is still projected onto them; without the
+  // search an iteration costs half as much.
+  o.max_num_line_search_step_size_iterations = 0;
+  // A stage need not be solved beyond what the next multiplier update can
+  // use; the callback below ends it as soon as every constraint holds.
+  o.function_tolerance = 1e-12;
   o.gradient_tolerance = 1e-16;
-  o.parameter_tolerance = 1e-14;
+  o.parameter_tolerance = 1e-10;
   o.logging_type = options_.log_iterations ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
   o.minimizer_progress_to_stdout = options_.log_iterations;
   // Schur elimination ordering.  Group 0 holds the torques u(j): every
@@ -315,6 +321,26 @@ ceres::Solver::Options GaitProblem::SolverOptions() const {
   return o;
 }
 
+namespace {
+
+// Ends a Ceres solve (successfully) as soon as the variables meet every
+// tolerance: later iterations would only polish the cost in round-off.
+class StopWhenFeasible : public ceres::IterationCallback {
+ public:
+  explicit StopWhenFeasible(const GaitProblem* problem) : problem_(problem) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
+    if (summary.iteration == 0 || !summary.step_is_successful) return ceres::SOLVER_CONTINUE;
+    return problem_->WithinTolerances(problem_->Violations())
+               ? ceres::SOLVER_TERMINATE_SUCCESSFULLY
+               : ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const GaitProblem* problem_;
+};
+
+}  // namespace
+
 GaitSolveResult GaitProblem::Solve(const std::function<void(const StageReport&)>& on_stage) {
   const auto start = std::chrono::steady_clock::now();
   GaitSolveResult result;
@@ -322,7 +348,19 @@ GaitSolveResult GaitProblem::Solve(const std::function<void(const StageReport&)>
   for (int stage = 0; stage < options_.max_stages; ++stage) {
     // Fresh options (and ordering) each stage: Ceres edits the ordering it is
     // given, dropping the blocks that are constant in that solve.
-    const ceres::Solver::Options solver_options = SolverOptions();
+    // The first stage shapes the trajectory at the guessed T; freed at once,
+    // T runs to its lower bound for some speeds (measured: vd >= 0.7).
+    if (options_.hold_duration_first_stage && stage <= 1) {
+      if (stage == 0) {
+        problem_->SetParameterBlockConstant(&duration_);
+      } else {
+        problem_->SetParameterBlockVariable(&duration_);
+      }
+    }
+    ceres::Solver::Options solver_options = SolverOptions();
+    StopWhenFeasible stop_when_feasible(this);
+    solver_options.update_state_every_iteration = true;
+    solver_options.callbacks.push_back(&stop_when_feasible);
     StageReport report;
     report.stage = stage;
     report.rho = rho_;

@@ -174,8 +174,7 @@ TEST(ResidualsTest, FrictionCostGradients) {
     const NodeWeight w(k, kN, std::exp(-1.0), NodeWeight::Horizon::kInfinite);
     std::unique_ptr<ceres::CostFunction> cost(FrictionCost::Create(&model, kN, w, 1e-6));
     const auto q = r.Q();
-    ExpectGradientsMatch(cost.get(),
-                         {r.Near(q, 0.05), q, r.Near(q, 0.05), r.U(), {r.Duration()}},
+    ExpectGradientsMatch(cost.get(), {r.Near(q, 0.05), q, r.Near(q, 0.05), {r.Duration()}},
                          "friction");
   }
 }

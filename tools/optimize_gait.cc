@@ -47,8 +47,8 @@ DEFINE_double(T_max_s, 3.0, "upper bound of the step duration T (s)");
 DEFINE_int32(max_stages, 25, "most continuation stages (Ceres solves)");
 DEFINE_int32(max_iterations, 200, "most Levenberg-Marquardt iterations per stage");
 DEFINE_double(initial_rho_scale, 1.0,
-              "factor on every family's initial penalty weight (dynamics 1e-2, periodicity "
-              "1, joint rates 1e-2, foot height 1e2, joint limits 1; > 0)");
+              "factor on every family's initial penalty weight (dynamics 3e-4, periodicity "
+              "3e-2, joint rates 3e-4, foot height 3, joint limits 3e-2; > 0)");
 DEFINE_bool(q_box_as_bounds, false,
             "impose the q box as Ceres parameter bounds (with an active set) instead of "
             "augmented-Lagrangian residuals; slower, for comparison");

@@ -63,14 +63,20 @@ struct GaitProblemOptions {
   // of each constraint against a cost J1 of order 1: torques of tens of N*m,
   // velocities of a few rad/s, foot heights of centimetres.
   // Large weights from the start lock the first solve into a poor basin
-  // (measured: T runs to its lower bound), so the continuation starts soft.
-  std::array<double, kNumFamilies> initial_rho = {1e-2, 1.0, 1e-2, 1e2, 1.0};
+  // (measured: T runs to its lower bound), so the continuation starts soft:
+  // these converge for N = 10..100 and vd = 0.3..1.0.
+  std::array<double, kNumFamilies> initial_rho = {3e-4, 3e-2, 3e-4, 3.0, 3e-2};
+  // Hold T at its guess during the first stage.
+  bool hold_duration_first_stage = true;
   // true: the q box as Ceres parameter bounds (with an active set between
   // stages) instead of augmented-Lagrangian residuals.  Slower; kept to
   // reproduce the comparison (see residuals/joint_limit_residual.h).
   bool q_box_as_bounds = false;
   double rho_growth = 10.0;        // factor applied when a family stalls
-  double stall_ratio = 0.25;       // "stalls": violation > ratio * previous
+  // A family "stalls" unless its violation fell below ratio * previous; the
+  // multipliers alone converge too slowly here, so the weights grow unless a
+  // stage gained two orders of magnitude.
+  double stall_ratio = 0.01;
   double max_rho = 1e10;
   int max_stages = 25;
   double dynamics_tolerance_nm = 1e-6;    // ||M qdd + h - u||_inf

@@ -318,19 +318,25 @@ void BipedModel::MassMatrixAndBias(const Vec5<T>& q, const Vec5<T>& qd,
                                    Mat5<T>* M, Vec5<T>* h) const {
   const Trig<T> tr = ComputeTrig(q);
   const Vec5<T> thetad = AbsoluteAngles(qd);
-  // Absolute-angle inertia and bias (see the file comment).
+  // Absolute-angle inertia and bias (see the file comment), pair by pair:
+  // M_th is symmetric and sin(tj - ti) = -sin(ti - tj).
   Mat5<T> m_abs;
   Vec5<T> h_abs;
+  Vec5<T> w2;
   for (int i = 0; i < kNumJoints; ++i) {
+    w2(i) = thetad(i) * thetad(i);
     h_abs(i) = -parameters_.gravity_mps2 * mass_moment_[i] * tr.s[i];
-    for (int j = 0; j < kNumJoints; ++j) {
-      // cos(ti - tj) and sin(ti - tj) from the stored sines and cosines.
-      const T cij = tr.c[i] * tr.c[j] + tr.s[i] * tr.s[j];
-      const T sij = tr.s[i] * tr.c[j] - tr.c[i] * tr.s[j];
+    m_abs(i, i) = T(b_[i][i] + inertia_[i]);
+  }
+  for (int i = 0; i < kNumJoints; ++i) {
+    for (int j = i + 1; j < kNumJoints; ++j) {
+      const T cij = tr.c[i] * tr.c[j] + tr.s[i] * tr.s[j];  // cos(ti - tj)
+      const T bsij = b_[i][j] * (tr.s[i] * tr.c[j] - tr.c[i] * tr.s[j]);  // B sin(ti - tj)
       m_abs(i, j) = b_[i][j] * cij;
-      if (i != j) h_abs(i) += b_[i][j] * sij * thetad(j) * thetad(j);
+      m_abs(j, i) = m_abs(i, j);
+      h_abs(i) += bsij * w2(j);
+      h_abs(j) -= bsij * w2(i);
     }
-    m_abs(i, i) += inertia_[i];
   }
   // M = A^T M_th A and h = A^T h_th: suffix sums over rows, then columns.
   for (int i = kNumJoints - 2; i >= 0; --i) {
