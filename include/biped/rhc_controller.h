@@ -1,0 +1,94 @@
+// Receding horizon control of the paper's §3.2 (eq. 27-32) with h = 1: at
+// every control step, with x(0) = x(t) fixed,
+//
+//   min over q(1), u(0) of
+//     phi(x(1)) + eps^0 L(x(0), u(0)) Tc,          phi = dx^T Sf dx (eq. 28-29)
+//   s.t. the dynamics (eq. 18, a penalty), Table 2's q and qd boxes at node 1
+//        (penalties), |u1| <= 50, |ui| <= 500 (Ceres bounds),
+//
+// L the gait optimizer's Lagrangian (eq. 16) and xo the gait state nearest
+// the current one by the hip's position (GaitReference).  The torque applied
+// is u(0).  The ceres::Problem is built once; a step only writes the new
+// state and reference into RhcConstants, warm-starts from the last solution
+// and solves.
+#ifndef BIPED_RHC_CONTROLLER_H_
+#define BIPED_RHC_CONTROLLER_H_
+
+#include <array>
+#include <memory>
+#include <string>
+
+#include "biped/bounds.h"
+#include "biped/controller.h"
+#include "biped/gait.h"
+#include "biped/gait_reference.h"
+#include "biped/model.h"
+#include "ceres/ceres.h"
+#include "residuals/rhc_interval_residual.h"
+
+namespace biped {
+
+struct RhcOptions {
+  double horizon_s = 0.01;  // Tc
+  // The diagonal of Sf (§4: 1 on q, 1e-3 on qd) ...
+  std::array<double, 2 * kNumJoints> endpoint_weights = {1, 1, 1, 1, 1,
+                                                         1e-3, 1e-3, 1e-3, 1e-3, 1e-3};
+  // ... times this factor (1: the paper's literal setting).
+  double endpoint_scale = 1.0;
+  // The Lagrangian of eq. 16, as in the gait optimization (Table 2).
+  double wu = 1e-4, wv = 1e2, wr = 1e-6;
+  double epsilon = 0.36787944117144233;
+  double vd_mps = 0.5;
+  TorqueBounds torque_bounds = TorqueBounds::Control();
+  StateBounds state_bounds;
+  // Penalty weights of the dynamics defect (N*m) and of the state boxes.
+  double dynamics_rho = 1e6;
+  double bounds_rho = 1e4;
+  int max_iterations = 20;
+
+  std::string Validate() const;
+};
+
+class RhcController : public Controller {
+ public:
+  RhcController(const BipedModel& model, const Gait& gait, const RhcOptions& options);
+  ~RhcController() override;
+
+  std::string name() const override { return "rhc"; }
+  Vec5<double> Compute(const ControllerInput& in) override;
+  void WriteSummaryFields(JsonWriter* json) const override;
+
+  // Diagnostics of the last solve.
+  const ceres::Solver::Summary& last_summary() const { return summary_; }
+  Vec5<double> last_q1() const { return Vec5<double>(q1_.data()); }
+  // ||M qdd + h - u||_inf at the last solution, N*m.
+  double last_dynamics_defect() const { return last_defect_; }
+  double max_dynamics_defect() const { return max_defect_; }
+  const RhcConstants& constants() const { return constants_; }
+  const GaitReference& reference() const { return reference_; }
+
+ private:
+  const BipedModel& model_;
+  RhcOptions options_;
+  GaitReference reference_;
+  RhcConstants constants_;
+  std::array<double, 2 * kNumJoints> sf_;
+  std::unique_ptr<DynamicsResidual::PenaltyType> dynamics_penalty_;
+  std::unique_ptr<JointRateBoundResidual::PenaltyType> rate_penalty_;
+  std::unique_ptr<JointLimitResidual::PenaltyType> limit_penalty_;
+  const DynamicsResidual* dynamics_ = nullptr;  // owned by the problem
+  std::array<double, kNumJoints> q1_;
+  std::array<double, kNumJoints> u0_;
+  std::unique_ptr<ceres::Problem> problem_;
+  ceres::Solver::Options solver_options_;
+  ceres::Solver::Summary summary_;
+  double last_defect_ = 0.0;
+  double max_defect_ = 0.0;
+  int solves_ = 0;
+  int max_iterations_used_ = 0;
+  int failed_solves_ = 0;
+};
+
+}  // namespace biped
+
+#endif  // BIPED_RHC_CONTROLLER_H_

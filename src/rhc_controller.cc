@@ -1,0 +1,121 @@
+#include "biped/rhc_controller.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "glog/logging.h"
+#include "residuals/endpoint_cost.h"
+
+namespace biped {
+
+std::string RhcOptions::Validate() const {
+  if (!(horizon_s > 0.0)) return "the horizon Tc must be > 0";
+  if (!(endpoint_scale > 0.0)) return "the endpoint scale must be > 0";
+  for (double w : endpoint_weights) {
+    if (!(w >= 0.0)) return "endpoint weights must be >= 0";
+  }
+  if (!(epsilon > 0.0 && epsilon < 1.0)) return "epsilon must be in (0, 1)";
+  if (!(dynamics_rho > 0.0) || !(bounds_rho > 0.0)) return "penalty weights must be > 0";
+  if (max_iterations < 1) return "max_iterations must be >= 1";
+  return "";
+}
+
+RhcController::RhcController(const BipedModel& model, const Gait& gait,
+                             const RhcOptions& options)
+    : model_(model), options_(options), reference_(model, gait) {
+  const std::string invalid = options_.Validate();
+  CHECK(invalid.empty()) << invalid;
+  for (int i = 0; i < 2 * kNumJoints; ++i) {
+    sf_[i] = options_.endpoint_scale * options_.endpoint_weights[i];
+  }
+  const double tc = options_.horizon_s;
+  const NodeWeight weight(0, 1, options_.epsilon, NodeWeight::Horizon::kFinite);
+  dynamics_penalty_ = std::make_unique<DynamicsResidual::PenaltyType>(
+      ConstraintKind::kEquality, options_.dynamics_rho);
+  rate_penalty_ = std::make_unique<JointRateBoundResidual::PenaltyType>(
+      ConstraintKind::kInequality, options_.bounds_rho);
+  limit_penalty_ = std::make_unique<JointLimitResidual::PenaltyType>(
+      ConstraintKind::kInequality, options_.bounds_rho);
+  const StateBounds& sb = options_.state_bounds;
+  const RhcIntervalResidual interval(
+      tc, &constants_, DynamicsResidual(&model_, 1, dynamics_penalty_.get()),
+      TorqueCost(weight, options_.wu), SpeedCost(&model_, 1, weight, options_.wv, options_.vd_mps),
+      FrictionCost(&model_, 1, weight, options_.wr),
+      JointRateBoundResidual(1, JointRateBoundResidual::Stencil::kBackward, sb.qd_min, sb.qd_max,
+                             rate_penalty_.get()),
+      JointLimitResidual(sb.q_min, sb.q_max, limit_penalty_.get()));
+
+  q1_.fill(0.0);
+  u0_.fill(0.0);
+  problem_ = std::make_unique<ceres::Problem>();
+  problem_->AddResidualBlock(RhcIntervalResidual::Create(interval), nullptr, q1_.data(),
+                             u0_.data());
+  problem_->AddResidualBlock(EndpointCost::Create(sf_.data(), tc, &constants_), nullptr,
+                             q1_.data());
+  const TorqueBounds& tb = options_.torque_bounds;
+  for (int i = 0; i < kNumJoints; ++i) {
+    problem_->SetParameterLowerBound(u0_.data(), i, tb.u_min(i));
+    problem_->SetParameterUpperBound(u0_.data(), i, tb.u_max(i));
+  }
+
+  // A 10-variable problem: dense QR, one thread, silent.
+  solver_options_.linear_solver_type = ceres::DENSE_QR;
+  solver_options_.num_threads = 1;
+  solver_options_.max_num_iterations = options_.max_iterations;
+  solver_options_.logging_type = ceres::SILENT;
+  solver_options_.minimizer_progress_to_stdout = false;
+  solver_options_.function_tolerance = 1e-10;
+  solver_options_.parameter_tolerance = 1e-10;
+  solver_options_.gradient_tolerance = 1e-12;
+}
+
+RhcController::~RhcController() = default;
+
+Vec5<double> RhcController::Compute(const ControllerInput& in) {
+  // The reference: t' by the hip's position from the stance ankle, and the
+  // gait a horizon later.
+  const double hip_x = model_.Position(Point::kHip, in.q)(0);
+  const double t_ref = reference_.NearestTime(hip_x) + options_.horizon_s;
+  const GaitState ref = reference_.StateAt(t_ref);
+  for (int i = 0; i < kNumJoints; ++i) {
+    constants_.q0[i] = in.q(i);
+    constants_.qd0[i] = in.qd(i);
+    constants_.reference[i] = ref.q(i);
+    constants_.reference[kNumJoints + i] = ref.qd(i);
+  }
+  // Warm start: q(1) one constant-velocity step ahead (the previous q(1) is
+  // where the robot is now); u(0) the previous torque, within its box.
+  const TorqueBounds& tb = options_.torque_bounds;
+  for (int i = 0; i < kNumJoints; ++i) {
+    q1_[i] = in.q(i) + options_.horizon_s * in.qd(i);
+    u0_[i] = std::clamp(u0_[i], tb.u_min(i), tb.u_max(i));
+  }
+  ceres::Solve(solver_options_, problem_.get(), &summary_);
+  ++solves_;
+  max_iterations_used_ = std::max(max_iterations_used_,
+                                  static_cast<int>(summary_.iterations.size()) - 1);
+  if (!summary_.IsSolutionUsable()) ++failed_solves_;
+
+  const Vec5<double> u(u0_.data());
+  // The dynamics defect of eq. 18 at the solution.
+  double ghost[kNumJoints], defect[kNumJoints];
+  for (int i = 0; i < kNumJoints; ++i) {
+    ghost[i] = q1_[i] - 2.0 * options_.horizon_s * in.qd(i);
+  }
+  DynamicsResidual(&model_, 1, dynamics_penalty_.get())
+      .Constraint(ghost, constants_.q0, q1_.data(), u0_.data(), &options_.horizon_s, defect);
+  last_defect_ = Vec5<double>(defect).cwiseAbs().maxCoeff();
+  max_defect_ = std::max(max_defect_, last_defect_);
+  return u;
+}
+
+void RhcController::WriteSummaryFields(JsonWriter* json) const {
+  json->Key("rhc_max_dynamics_defect_nm").Value(max_defect_);
+  json->Key("rhc_solves").Value(solves_);
+  json->Key("rhc_max_iterations").Value(max_iterations_used_);
+  json->Key("rhc_failed_solves").Value(failed_solves_);
+  json->Key("rhc_endpoint_scale").Value(options_.endpoint_scale);
+  json->Key("rhc_horizon_s").Value(options_.horizon_s);
+}
+
+}  // namespace biped
