@@ -11,6 +11,7 @@ endfunction()
 
 biped_add_tool(inspect_model)
 biped_add_tool(optimize_gait)
+biped_add_tool(bench_gait)
 
 if(BIPED_BUILD_BENCHMARKS)
   find_package(benchmark QUIET)
