@@ -33,6 +33,9 @@ add_library(biped
   src/gait.cc
   src/io.cc
   src/model.cc
+  src/pd_controller.cc
+  src/simulation_output.cc
+  src/simulator.cc
 )
 target_include_directories(biped PUBLIC
   ${PROJECT_SOURCE_DIR}/include

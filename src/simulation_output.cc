@@ -1,0 +1,100 @@
+#include "biped/simulation_output.h"
+
+#include <cmath>
+
+#include "glog/logging.h"
+
+namespace biped {
+namespace {
+
+void AppendVector(const Vec5<double>& v, std::string* out) {
+  for (int i = 0; i < kNumJoints; ++i) *out += "," + FormatDouble(v(i));
+}
+
+}  // namespace
+
+std::vector<std::string> TimeSeriesColumns() {
+  std::vector<std::string> names = {"t", "stance"};
+  for (const char* stem : {"q", "qd", "u"}) {
+    for (int i = 1; i <= kNumJoints; ++i) names.push_back(stem + std::to_string(i));
+  }
+  for (const char* name : {"hip_x", "hip_x_rel", "hip_vx", "xcop", "fx_ext", "pitch",
+                           "pitch_rate", "hip_y", "stance_foot_x", "swing_foot_y", "f1h", "f1v",
+                           "steps"}) {
+    names.push_back(name);
+  }
+  return names;
+}
+
+std::string FormatTimeSeriesCsv(const SimulationResult& result) {
+  std::string out;
+  const std::vector<std::string> names = TimeSeriesColumns();
+  for (size_t k = 0; k < names.size(); ++k) out += (k ? "," : "") + names[k];
+  out += "\n";
+  for (const TimeSeriesRow& row : result.rows) {
+    out += FormatDouble(row.t);
+    out += row.left_leg_in_stance ? ",L" : ",R";
+    AppendVector(row.q, &out);
+    AppendVector(row.qd, &out);
+    AppendVector(row.u, &out);
+    for (const double v : {row.hip_x, row.hip_x_rel, row.hip_vx, row.xcop, row.fx_ext, row.pitch,
+                           row.pitch_rate, row.hip_y, row.stance_foot_x, row.swing_foot_y,
+                           row.f1h, row.f1v}) {
+      out += "," + FormatDouble(v);
+    }
+    out += "," + std::to_string(row.steps) + "\n";
+  }
+  return out;
+}
+
+void WriteSummaryFields(const SimulationResult& r, JsonWriter* json) {
+  json->Key("fell").Value(r.fell);
+  if (r.fell) {
+    json->Key("fall_reason").Value(FallReasonName(r.fall_reason));
+    json->Key("fall_time").Value(r.fall_time_s);
+    json->Key("fall_detail").Value(r.fall_detail);
+  } else {
+    json->Key("fall_reason").Null();
+    json->Key("fall_time").Null();
+    json->Key("fall_detail").Null();
+  }
+  json->Key("steps").Value(r.steps);
+  json->Key("duration").Value(r.duration_s);
+  json->Key("sum_sq_torque").Value(r.sum_sq_torque);
+  json->Key("mean_speed_last_2s").Value(r.mean_speed_last_2s);
+  json->Key("max_abs_xcop").Value(r.max_abs_xcop);
+
+  std::vector<double> poincare, times, lengths, impact_ratios;
+  for (const ImpactRecord& impact : r.impacts) {
+    poincare.push_back(impact.poincare_error);
+    times.push_back(impact.t);
+    lengths.push_back(impact.step_length_m);
+    impact_ratios.push_back(std::abs(impact.impulse(0)) / impact.impulse(1));
+  }
+  json->Key("poincare_error").Value(poincare);
+  const SampleSummary solve = Summarize(r.solve_us);
+  json->Key("solve_us").BeginObject();
+  json->Key("median").Value(solve.median).Key("p99").Value(solve.p99).Key("max").Value(solve.max);
+  json->EndObject();
+  json->Key("controller_calls").Value(static_cast<int>(r.solve_us.size()));
+  json->Key("impact_times").Value(times);
+  json->Key("step_lengths").Value(lengths);
+  json->Key("impact_friction_ratios").Value(impact_ratios);
+  // Friction demand |f1h| / f1v of the pinned stance foot (null: never
+  // evaluated, e.g. no push).
+  auto ratio_or_null = [&](const char* key, double value, bool seen) {
+    json->Key(key);
+    if (seen) json->Value(value); else json->Null();
+  };
+  ratio_or_null("max_friction_ratio", r.max_friction_ratio, true);
+  ratio_or_null("max_friction_ratio_push", r.max_friction_ratio_push,
+                std::isfinite(r.min_f1v_push));
+  ratio_or_null("max_friction_ratio_no_push", r.max_friction_ratio_no_push, true);
+  ratio_or_null("max_impact_friction_ratio", r.max_impact_friction_ratio, !r.impacts.empty());
+  json->Key("min_f1v").Value(r.min_f1v);
+  json->Key("min_f1v_push").Value(r.min_f1v_push);
+  json->Key("integration_steps").Value(r.integration_steps);
+  json->Key("final_hip_x").Value(r.rows.empty() ? 0.0 : r.rows.back().hip_x);
+}
+
+}  // namespace biped
