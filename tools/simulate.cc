@@ -1,0 +1,223 @@
+// simulate: runs the hybrid closed loop of the paper's §4 (eq. 5-6) with one
+// controller and writes the time series (CSV) and a summary (JSON), as
+// CONVENTIONS.md specifies.  The summary is also printed on stdout.
+//
+//   simulate --controller=pd --gait=data/gait_vd0.5.csv --impulse_ns=17
+//            --out_csv=run.csv --summary_json=run.json
+//
+// Exit codes (tool_common.h): 0 when the simulation ran to its end or to a
+// fall (a fall is a result: the summary says "fell" and why); 1 when an
+// output file could not be written; 2 for a bad flag or a bad gait file (one
+// line on stderr naming it, no output file written).
+#include <unistd.h>
+
+#include <cmath>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "biped/controller.h"
+#include "biped/gait.h"
+#include "biped/io.h"
+#include "biped/model.h"
+#include "biped/pd_controller.h"
+#include "biped/simulation_output.h"
+#include "biped/simulator.h"
+#include "gflags/gflags.h"
+#include "tool_common.h"
+
+// The contract's flags (CONVENTIONS.md), with its defaults.
+DEFINE_string(controller, "rhc", "controller: rhc | pd");
+DEFINE_string(gait, "data/gait_vd0.5.csv",
+              "gait file (CONVENTIONS.md): the reference of the controllers, the start "
+              "state of --start=gait and the target of poincare_error");
+DEFINE_double(duration_s, 6.0, "simulated time, s (> 0)");
+DEFINE_string(start, "gait",
+              "initial state: gait (the gait's post-impact state, row 0) | rest (q = 0, "
+              "qd = 0); the left leg is in stance at t = 0");
+DEFINE_double(impulse_ns, 0.0,
+              "horizontal impulse on the hip, N*s (+x forward), delivered as a constant "
+              "force over --impulse_duration_s");
+DEFINE_double(impulse_time_s, 2.21, "start of the push, s (>= 0)");
+DEFINE_double(torso_mass_scale, 1.0,
+              "torso mass and inertia of the simulated robot relative to Table 1 (> 0); "
+              "the controllers keep Table 1");
+DEFINE_double(control_period_s, 0.01,
+              "controller period, s: calls at t = k * period and just after each impact");
+DEFINE_string(out_csv, "", "time series output (CSV); empty: not written");
+DEFINE_string(summary_json, "", "summary output (JSON); empty: stdout only");
+
+// This tool's own flags.
+DEFINE_double(impulse_duration_s, 0.01,
+              "length of the push, s (> 0); the force is impulse_ns / impulse_duration_s");
+DEFINE_double(integration_step_s, biped::SimulationOptions().integration_step_s,
+              "largest RK4 step, s, in (0, 0.001]");
+DEFINE_double(friction_mu, biped::FallCriteria().friction_mu,
+              "Coulomb friction coefficient at the stance foot (> 0): |f1h| > mu f1v, or an "
+              "impact impulse outside the cone, is a fall ('slip', 'impact_slip'); inf "
+              "disables both checks");
+DEFINE_double(gait_periodicity_tolerance, 1e-6,
+              "largest accepted ||x(0) - Delta(x(N))||_inf of the gait (eq. 21), rad and "
+              "rad/s");
+DEFINE_double(pd_kp, biped::PdGains().kp, "PD proportional gain, N*m/rad (§4.4: 1000)");
+DEFINE_double(pd_kd, biped::PdGains().kd, "PD derivative gain, N*m*s/rad (§4.4: 10)");
+DEFINE_bool(pd_feedforward, biped::PdGains().feedforward,
+            "add the gait's torque to the PD law");
+
+namespace biped {
+namespace {
+
+SimulationOptions OptionsFromFlags() {
+  SimulationOptions o;
+  o.duration_s = FLAGS_duration_s;
+  o.control_period_s = FLAGS_control_period_s;
+  o.integration_step_s = FLAGS_integration_step_s;
+  o.impulse_ns = FLAGS_impulse_ns;
+  o.impulse_time_s = FLAGS_impulse_time_s;
+  o.impulse_duration_s = FLAGS_impulse_duration_s;
+  o.torso_mass_scale = FLAGS_torso_mass_scale;
+  o.fall.friction_mu = FLAGS_friction_mu;
+  return o;
+}
+
+// An output file's folder must exist and be writable before anything runs,
+// so that a typo in a path fails at once and writes nothing.
+void CheckWritable(const char* flag, const std::string& path) {
+  if (path.empty()) return;
+  const size_t slash = path.find_last_of('/');
+  const std::string folder =
+      slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
+  if (::access(folder.c_str(), W_OK) != 0) {
+    tools::FlagError(flag, "cannot write '" + path + "': folder '" + folder +
+                               "' does not exist or is not writable");
+  }
+}
+
+void ValidateFlags(const SimulationOptions& options) {
+  if (const auto error = ValidateOptions(options)) {
+    tools::FlagError(error->field, error->message);
+  }
+  if (FLAGS_controller != "pd" && FLAGS_controller != "rhc") {
+    tools::FlagError("controller", "unknown controller '" + FLAGS_controller +
+                                       "' (valid: rhc, pd)");
+  }
+  if (FLAGS_start != "gait" && FLAGS_start != "rest") {
+    tools::FlagError("start", "unknown start '" + FLAGS_start + "' (valid: gait, rest)");
+  }
+  if (!(FLAGS_gait_periodicity_tolerance > 0.0)) {
+    tools::FlagError("gait_periodicity_tolerance", "must be > 0");
+  }
+  if (!std::isfinite(FLAGS_pd_kp) || FLAGS_pd_kp < 0.0) {
+    tools::FlagError("pd_kp", "must be a finite number >= 0");
+  }
+  if (!std::isfinite(FLAGS_pd_kd) || FLAGS_pd_kd < 0.0) {
+    tools::FlagError("pd_kd", "must be a finite number >= 0");
+  }
+  CheckWritable("out_csv", FLAGS_out_csv);
+  CheckWritable("summary_json", FLAGS_summary_json);
+}
+
+Gait ReadPeriodicGait(const std::string& path) {
+  Gait gait;
+  std::string error;
+  if (!ReadGaitFile(path, &gait, &error)) tools::InputError(error);
+  // The gait was optimized with Table 1's model, whatever the simulated
+  // robot is.
+  const double periodicity = GaitPeriodicityError(BipedModel(), gait);
+  if (!(periodicity <= FLAGS_gait_periodicity_tolerance)) {
+    tools::InputError(path + ": not a periodic gait: ||x(0) - Delta(x(N))||_inf = " +
+                      FormatDouble(periodicity) + " > --gait_periodicity_tolerance=" +
+                      FormatDouble(FLAGS_gait_periodicity_tolerance));
+  }
+  return gait;
+}
+
+// The controller factory: one branch per --controller value.  `gait` must
+// outlive the controller.
+std::unique_ptr<Controller> MakeController(const std::string& name, const Gait& gait) {
+  if (name == "pd") {
+    PdGains gains;
+    gains.kp = FLAGS_pd_kp;
+    gains.kd = FLAGS_pd_kd;
+    gains.feedforward = FLAGS_pd_feedforward;
+    return std::make_unique<PdController>(gait, gains);
+  }
+  if (name == "rhc") {
+    tools::FlagError("controller",
+                     "'rhc' is not implemented yet (receding horizon control is still being "
+                     "written); use --controller=pd");
+  }
+  tools::FlagError("controller", "unknown controller '" + name + "'");
+}
+
+InitialState StartState(const Gait& gait) {
+  InitialState start;  // left leg in stance, stance ankle at x = 0
+  if (FLAGS_start == "gait") start.state = {gait.nodes.front().q, gait.nodes.front().qd};
+  return start;  // "rest": q = 0, qd = 0
+}
+
+std::string SummaryJson(const SimulationOptions& options, const SimulationResult& result,
+                        const Controller& controller) {
+  JsonWriter json;
+  json.BeginObject();
+  json.Key("controller").Value(controller.name());
+  json.Key("gait").Value(FLAGS_gait);
+  json.Key("start").Value(FLAGS_start);
+  WriteSummaryFields(result, &json);
+  json.Key("options").BeginObject();
+  json.Key("duration_s").Value(options.duration_s);
+  json.Key("control_period_s").Value(options.control_period_s);
+  json.Key("integration_step_s").Value(options.integration_step_s);
+  json.Key("impulse_ns").Value(options.impulse_ns);
+  json.Key("impulse_time_s").Value(options.impulse_time_s);
+  json.Key("impulse_duration_s").Value(options.impulse_duration_s);
+  json.Key("torso_mass_scale").Value(options.torso_mass_scale);
+  // null: infinite, i.e. the slip checks are off.
+  json.Key("friction_mu").Value(options.fall.friction_mu);
+  json.Key("min_hip_height_m").Value(options.fall.min_hip_height_m);
+  json.Key("joint_limit_margin_rad").Value(options.fall.joint_limit_margin_rad);
+  json.EndObject();
+  controller.WriteSummaryFields(&json);
+  json.EndObject();
+  return json.str();
+}
+
+int Run() {
+  const SimulationOptions options = OptionsFromFlags();
+  ValidateFlags(options);
+  const Gait gait = ReadPeriodicGait(FLAGS_gait);
+  const std::unique_ptr<Controller> controller = MakeController(FLAGS_controller, gait);
+  const InitialState start = StartState(gait);
+  const RobotState gait_post_impact{gait.nodes.front().q, gait.nodes.front().qd};
+
+  const SimulationResult result = Simulate(options, start, gait_post_impact, controller.get());
+
+  const std::string summary = SummaryJson(options, result, *controller);
+  std::string error;
+  if (!FLAGS_out_csv.empty() &&
+      !WriteFileAtomically(FLAGS_out_csv, FormatTimeSeriesCsv(result), &error)) {
+    std::cerr << tools::ToolName() << ": " << error << "\n";
+    return tools::kExitFailure;
+  }
+  if (!FLAGS_summary_json.empty() &&
+      !WriteFileAtomically(FLAGS_summary_json, summary + "\n", &error)) {
+    std::cerr << tools::ToolName() << ": " << error << "\n";
+    return tools::kExitFailure;
+  }
+  std::cout << summary << "\n";
+  return tools::kExitOk;
+}
+
+}  // namespace
+}  // namespace biped
+
+int main(int argc, char** argv) {
+  biped::tools::InitTool(
+      "simulate the biped's hybrid closed loop (eq. 5-6) and write a time series and a "
+      "summary\n"
+      "  simulate --controller=pd --gait=FILE [--duration_s=6] [--start=gait|rest] "
+      "[--impulse_ns=0] [--impulse_time_s=2.21] [--torso_mass_scale=1] "
+      "[--control_period_s=0.01] [--out_csv=FILE] [--summary_json=FILE]",
+      &argc, &argv);
+  return biped::Run();
+}
