@@ -1,6 +1,7 @@
 #include "biped/simulation_output.h"
 
 #include <cmath>
+#include <limits>
 
 #include "glog/logging.h"
 
@@ -88,11 +89,13 @@ void WriteSummaryFields(const SimulationResult& r, JsonWriter* json) {
   };
   ratio_or_null("max_friction_ratio", r.max_friction_ratio, true);
   ratio_or_null("max_friction_ratio_push", r.max_friction_ratio_push,
-                std::isfinite(r.min_f1v_push));
+                r.min_f1v_push < std::numeric_limits<double>::infinity());
   ratio_or_null("max_friction_ratio_no_push", r.max_friction_ratio_no_push, true);
   ratio_or_null("max_impact_friction_ratio", r.max_impact_friction_ratio, !r.impacts.empty());
   json->Key("min_f1v").Value(r.min_f1v);
   json->Key("min_f1v_push").Value(r.min_f1v_push);
+  json->Key("first_pull_time").Value(r.first_pull_time_s);
+  json->Key("pull_time").Value(r.pull_time_s);
   json->Key("integration_steps").Value(r.integration_steps);
   json->Key("final_hip_x").Value(r.rows.empty() ? 0.0 : r.rows.back().hip_x);
 }

@@ -170,6 +170,7 @@ class Run {
   // The open row's interval: its start and the impulse delivered since.
   double row_start_s_ = 0.0;
   double row_impulse_ns_ = 0.0;
+  double last_f1v_ = 0.0;  // at the last checked state
   std::vector<std::pair<double, double>> hip_history_;  // (t, world hip x)
 
   SimulationResult result_;
@@ -280,29 +281,35 @@ bool Run::CheckState(double t, const RobotState& x, const Vec5<double>& a,
       return false;
     }
   }
-  // Contact at the stance foot (pinned-foot reaction, model.h).
+  // Contact at the stance foot: the reaction that keeps it pinned (model.h).
   const Vec2<double> f1 = model_.GroundReaction(x.q, x.qd, a, force_);
+  const bool unilateral = options_.fall.contact == ContactModel::kUnilateral;
+  const bool push = force_(0) != 0.0;
+  last_f1v_ = f1(1);
+  result_.min_f1v = std::min(result_.min_f1v, f1(1));
+  if (push) result_.min_f1v_push = std::min(result_.min_f1v_push, f1(1));
   if (!(f1(1) > 0.0)) {
-    Fall(t, FallReason::kStanceFootLiftOff, Describe("f1v", f1(1), "N"));
-    return false;
+    if (unilateral) {
+      Fall(t, FallReason::kStanceFootLiftOff, Describe("f1v", f1(1), "N"));
+      return false;
+    }
+    if (std::isnan(result_.first_pull_time_s)) result_.first_pull_time_s = t;
+    return true;  // pinned: held down; no friction ratio or CoP to speak of
   }
   const double ratio = std::abs(f1(0)) / f1(1);
-  if (ratio > options_.fall.friction_mu) {
+  if (unilateral && ratio > options_.fall.friction_mu) {
     std::ostringstream s;
     s << "|f1h| / f1v = " << ratio << " (f1 = " << f1.transpose() << " N) > mu = "
       << options_.fall.friction_mu;
     Fall(t, FallReason::kSlip, s.str());
     return false;
   }
-  const bool push = force_(0) != 0.0;
   result_.max_friction_ratio = std::max(result_.max_friction_ratio, ratio);
   if (push) {
     result_.max_friction_ratio_push = std::max(result_.max_friction_ratio_push, ratio);
-    result_.min_f1v_push = std::min(result_.min_f1v_push, f1(1));
   } else {
     result_.max_friction_ratio_no_push = std::max(result_.max_friction_ratio_no_push, ratio);
   }
-  result_.min_f1v = std::min(result_.min_f1v, f1(1));
   result_.max_abs_xcop = std::max(result_.max_abs_xcop, std::abs(u_(0) / f1(1)));
   return true;
 }
@@ -366,13 +373,19 @@ bool Run::ApplyImpact(double t, const RobotState& x) {
   armed_ = false;
   ++result_.steps;
 
+  const bool unilateral = options_.fall.contact == ContactModel::kUnilateral;
   if (!(impact.impulse(1) > 0.0)) {
-    Fall(t, FallReason::kImpactPullsGround, Describe("vertical impulse", impact.impulse(1), "N*s"));
-    return false;
+    if (unilateral) {
+      Fall(t, FallReason::kImpactPullsGround,
+           Describe("vertical impulse", impact.impulse(1), "N*s"));
+      return false;
+    }
+    if (std::isnan(result_.first_pull_time_s)) result_.first_pull_time_s = t;
+    return true;
   }
   const double ratio = std::abs(impact.impulse(0)) / impact.impulse(1);
   result_.max_impact_friction_ratio = std::max(result_.max_impact_friction_ratio, ratio);
-  if (ratio > options_.fall.friction_mu) {
+  if (unilateral && ratio > options_.fall.friction_mu) {
     std::ostringstream s;
     s << "impact |Ix| / Iy = " << ratio << " (impulse " << impact.impulse.transpose()
       << " N*s) > mu = " << options_.fall.friction_mu;
@@ -416,6 +429,7 @@ bool Run::IntegrateTo(double t_target) {
       t_ = t_new;
       a = Acceleration(x_);
       if (!CheckState(t_, x_, a, at)) return false;
+      if (!(last_f1v_ > 0.0)) result_.pull_time_s += dt;
       RecordHip(t_, at);
       if (impact) break;
     }
@@ -562,6 +576,14 @@ Vec5<double> SimulatorForwardDynamics(const BipedModel& model, const Vec5<double
 
 }  // namespace internal
 
+const char* ContactModelName(ContactModel contact) {
+  switch (contact) {
+    case ContactModel::kUnilateral: return "unilateral";
+    case ContactModel::kPinned: return "pinned";
+  }
+  return "unknown";
+}
+
 const char* FallReasonName(FallReason reason) {
   switch (reason) {
     case FallReason::kNone: return "none";
@@ -603,7 +625,7 @@ std::optional<OptionError> ValidateOptions(const SimulationOptions& o) {
     return OptionError{"event_time_tolerance_s", "must be a finite number > 0"};
   }
   if (!(o.fall.friction_mu > 0.0)) {
-    return OptionError{"friction_mu", "must be > 0 (inf disables the slip checks)"};
+    return OptionError{"friction_mu", "must be > 0 (inf: no slip checks)"};
   }
   if (!positive(o.fall.min_hip_height_m)) {
     return OptionError{"min_hip_height_m", "must be a finite number > 0"};

@@ -52,10 +52,14 @@ DEFINE_double(impulse_duration_s, 0.01,
               "length of the push, s (> 0); the force is impulse_ns / impulse_duration_s");
 DEFINE_double(integration_step_s, biped::SimulationOptions().integration_step_s,
               "largest RK4 step, s, in (0, 0.001]");
+DEFINE_string(contact, "unilateral",
+              "stance foot contact: unilateral (it rests on the ground: f1v <= 0 is a fall, "
+              "'stance_foot_lift_off', and so is slipping, see --friction_mu) | pinned (the "
+              "paper's idealization: held whatever the force; the forces are only reported)");
 DEFINE_double(friction_mu, biped::FallCriteria().friction_mu,
-              "Coulomb friction coefficient at the stance foot (> 0): |f1h| > mu f1v, or an "
-              "impact impulse outside the cone, is a fall ('slip', 'impact_slip'); inf "
-              "disables both checks");
+              "Coulomb friction coefficient at the stance foot (> 0), --contact=unilateral: "
+              "|f1h| > mu f1v, or an impact impulse outside the cone, is a fall ('slip', "
+              "'impact_slip'); inf disables both checks");
 DEFINE_double(gait_periodicity_tolerance, 1e-6,
               "largest accepted ||x(0) - Delta(x(N))||_inf of the gait (eq. 21), rad and "
               "rad/s");
@@ -77,6 +81,7 @@ SimulationOptions OptionsFromFlags() {
   o.impulse_duration_s = FLAGS_impulse_duration_s;
   o.torso_mass_scale = FLAGS_torso_mass_scale;
   o.fall.friction_mu = FLAGS_friction_mu;
+  o.fall.contact = FLAGS_contact == "pinned" ? ContactModel::kPinned : ContactModel::kUnilateral;
   return o;
 }
 
@@ -100,6 +105,10 @@ void ValidateFlags(const SimulationOptions& options) {
   if (FLAGS_controller != "pd" && FLAGS_controller != "rhc") {
     tools::FlagError("controller", "unknown controller '" + FLAGS_controller +
                                        "' (valid: rhc, pd)");
+  }
+  if (FLAGS_contact != "unilateral" && FLAGS_contact != "pinned") {
+    tools::FlagError("contact",
+                     "unknown contact '" + FLAGS_contact + "' (valid: unilateral, pinned)");
   }
   if (FLAGS_start != "gait" && FLAGS_start != "rest") {
     tools::FlagError("start", "unknown start '" + FLAGS_start + "' (valid: gait, rest)");
@@ -172,6 +181,7 @@ std::string SummaryJson(const SimulationOptions& options, const SimulationResult
   json.Key("impulse_time_s").Value(options.impulse_time_s);
   json.Key("impulse_duration_s").Value(options.impulse_duration_s);
   json.Key("torso_mass_scale").Value(options.torso_mass_scale);
+  json.Key("contact").Value(ContactModelName(options.fall.contact));
   // null: infinite, i.e. the slip checks are off.
   json.Key("friction_mu").Value(options.fall.friction_mu);
   json.Key("min_hip_height_m").Value(options.fall.min_hip_height_m);

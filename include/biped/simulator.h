@@ -64,6 +64,20 @@ enum class FallReason {
 };
 const char* FallReasonName(FallReason reason);
 
+// How the stance foot holds on to the ground.
+enum class ContactModel {
+  // It rests on the ground and holds by Coulomb friction: f1v <= 0
+  // ("stance_foot_lift_off"), |f1h| > mu f1v ("slip"), and an impact impulse
+  // that pulls the new stance foot down or lies outside the friction cone
+  // ("impact_pulls_ground", "impact_slip") are falls.
+  kUnilateral,
+  // The paper's idealization: its model pins the stance foot (§2), so any
+  // force holds it.  The forces are recorded (min_f1v, pull_time_s, the
+  // friction ratios) but end nothing.
+  kPinned,
+};
+const char* ContactModelName(ContactModel contact);
+
 // When the simulated robot has fallen (or left what the model describes).
 struct FallCriteria {
   // A crouch far below anything walking needs: the gait's hip is ~0.74 m
@@ -75,8 +89,9 @@ struct FallCriteria {
   // bent backwards by 20 degrees (q2 > 0.35 or q5 < -0.35).  Only angles are
   // checked: the push itself drives the rates past Table 2's 5 rad/s.
   double joint_limit_margin_rad = 0.35;
+  ContactModel contact = ContactModel::kUnilateral;
   // Coulomb friction at the stance foot, for the stance force and the impact
-  // impulse.  +infinity disables both slip checks.
+  // impulse (kUnilateral only).  +infinity disables both slip checks.
   double friction_mu = 1.0;
   // The arming rule (CONVENTIONS.md).
   double arming_height_m = 0.01;
@@ -167,15 +182,20 @@ struct SimulationResult {
   double duration_s = 0.0;      // simulated, up to the fall if any
   double sum_sq_torque = 0.0;   // integral of u^T u dt (exact: u is held)
   double mean_speed_last_2s = std::numeric_limits<double>::quiet_NaN();
-  // Over every checked state (each RK4 step's end and each interval's start)
-  // that is not a fall.
+  // Over every checked state (each RK4 step's end and each interval's
+  // start) that is not a fall; xcop and the friction ratios where f1v > 0.
   double max_abs_xcop = 0.0;
   double min_f1v = std::numeric_limits<double>::infinity();
+  double min_f1v_push = std::numeric_limits<double>::infinity();  // while pushed
   double max_friction_ratio = 0.0;          // |f1h| / f1v, whole run
   double max_friction_ratio_push = 0.0;     // while the push acts
   double max_friction_ratio_no_push = 0.0;  // while it does not
-  double min_f1v_push = std::numeric_limits<double>::infinity();
   double max_impact_friction_ratio = 0.0;   // |impulse x| / impulse y
+  // kPinned only: when the ground first had to pull the stance foot down
+  // (f1v <= 0, or a downward impact impulse), and for how long in all
+  // (integration steps that ended with f1v <= 0).
+  double first_pull_time_s = std::numeric_limits<double>::quiet_NaN();
+  double pull_time_s = 0.0;
   std::vector<double> solve_us;             // wall time of each Compute()
   int integration_steps = 0;
 };
