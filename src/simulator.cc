@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <deque>
 #include <cmath>
 #include <sstream>
 #include <utility>
@@ -133,19 +134,25 @@ class Run {
   // a and whose points are at `at`; updates the statistics and the arming.
   // Returns false on a fall.
   bool CheckState(double t, const RobotState& x, const Vec5<double>& a, const Placement& at);
-  bool CheckState(double t, const RobotState& x, const Vec5<double>& a) {
-    return CheckState(t, x, a, Place(x.q));
-  }
+  // The same for the current state.
+  bool CheckCurrentState() { return CheckState(t_, x_, a_, at_); }
   void Fall(double t, FallReason reason, const std::string& detail);
   // Finds the impact inside the step from (t0, x0) of length h: returns tau.
   double LocateImpact(const RobotState& x0, const Vec5<double>& a0, double h) const;
   // Applies eq. 6 at time t to the pre-impact state x.  Returns false on a
   // fall (an impact the contact model cannot produce).
   bool ApplyImpact(double t, const RobotState& x);
-  // Ends the current row's interval at t (its fx_ext and the torque integral).
+  // The row's positions, velocities and pitch at the current state.
+  void FillKinematics(TimeSeriesRow* row) const;
+  // Ends the current row's interval at t: its fx_ext is the mean force.
   void CloseRowInterval(double t);
+  // Keeps the world hip x of the last kMeanSpeedWindow_s (and one sample
+  // before), for mean_speed_last_2s.
   void RecordHip(double t, const Placement& at) {
     hip_history_.emplace_back(t, stance_foot_x_ + at.hip_x);
+    while (hip_history_.size() > 2 && hip_history_[1].first <= t - kMeanSpeedWindow_s) {
+      hip_history_.pop_front();
+    }
   }
   double MeanSpeedLast2s() const;
 
@@ -167,11 +174,13 @@ class Run {
   long grid_k_ = 0;  // the last grid call was at GridTime(grid_k_)
   Vec5<double> u_ = Vec5<double>::Zero();
   Vec2<double> force_ = Vec2<double>::Zero();
+  Vec5<double> a_ = Vec5<double>::Zero();  // qdd at (x_, u_, force_)
+  Placement at_{};                         // the points at x_
   // The open row's interval: its start and the impulse delivered since.
   double row_start_s_ = 0.0;
   double row_impulse_ns_ = 0.0;
   double last_f1v_ = 0.0;  // at the last checked state
-  std::vector<std::pair<double, double>> hip_history_;  // (t, world hip x)
+  std::deque<std::pair<double, double>> hip_history_;  // (t, world hip x)
 
   SimulationResult result_;
 };
@@ -197,6 +206,8 @@ bool Run::CallController() {
   const auto end = std::chrono::steady_clock::now();
   result_.solve_us.push_back(std::chrono::duration<double, std::micro>(end - begin).count());
   force_ = HipForce(t_);
+  const bool finite = AllFinite(u_);
+  if (finite) a_ = Acceleration(x_);
 
   TimeSeriesRow row;
   row.t = t_;
@@ -205,20 +216,9 @@ bool Run::CallController() {
   row.q = x_.q;
   row.qd = x_.qd;
   row.u = u_;
-  const Vec2<double> hip = model_.Position(Point::kHip, x_.q);
-  row.hip_x_rel = hip(0);
-  row.hip_x = stance_foot_x_ + hip(0);
-  row.hip_y = hip(1);
-  row.hip_vx = model_.Velocity(Point::kHip, x_.q, x_.qd)(0);
-  row.stance_foot_x = stance_foot_x_;
-  row.swing_foot_y = SwingFootHeight(x_.q);
-  row.fx_ext = force_(0);
-  const ThighPitch pitch = LeftThighPitch(x_.q, x_.qd, left_leg_in_stance_);
-  row.pitch = pitch.pitch_rad;
-  row.pitch_rate = pitch.rate_radps;
-  const bool finite = AllFinite(u_);
+  FillKinematics(&row);
   if (finite) {
-    const Vec2<double> f1 = model_.GroundReaction(x_.q, x_.qd, Acceleration(x_), force_);
+    const Vec2<double> f1 = model_.GroundReaction(x_.q, x_.qd, a_, force_);
     row.f1h = f1(0);
     row.f1v = f1(1);
     row.xcop = -u_(0) / f1(1);
@@ -235,6 +235,20 @@ bool Run::CallController() {
     return false;
   }
   return true;
+}
+
+void Run::FillKinematics(TimeSeriesRow* row) const {
+  const Placement& at = at_;
+  row->hip_x_rel = at.hip_x;
+  row->hip_x = stance_foot_x_ + at.hip_x;
+  row->hip_y = at.hip_y;
+  row->hip_vx = model_.Velocity(Point::kHip, x_.q, x_.qd)(0);
+  row->stance_foot_x = stance_foot_x_;
+  row->swing_foot_y = at.swing_foot_y;
+  row->fx_ext = force_(0);
+  const ThighPitch pitch = LeftThighPitch(x_.q, x_.qd, left_leg_in_stance_);
+  row->pitch = pitch.pitch_rad;
+  row->pitch_rate = pitch.rate_radps;
 }
 
 void Run::CloseRowInterval(double t) {
@@ -368,6 +382,8 @@ bool Run::ApplyImpact(double t, const RobotState& x) {
   stance_foot_x_ += record.step_length_m;
   left_leg_in_stance_ = !left_leg_in_stance_;
   x_ = record.plus;
+  at_ = Place(x_.q);
+  a_ = Acceleration(x_);  // the held torque, until the controller is called
   t_ = t;
   last_impact_s_ = t;
   armed_ = false;
@@ -396,8 +412,7 @@ bool Run::ApplyImpact(double t, const RobotState& x) {
 }
 
 bool Run::IntegrateTo(double t_target) {
-  Vec5<double> a = Acceleration(x_);
-  if (!CheckState(t_, x_, a)) return false;
+  if (!CheckCurrentState()) return false;
   while (t_ < t_target) {
     const double t_begin = t_;
     const int n = std::max(
@@ -407,12 +422,12 @@ bool Run::IntegrateTo(double t_target) {
     for (int s = 1; s <= n; ++s) {
       const double t_end = s == n ? t_target : t_begin + s * h;
       const double step = t_end - t_;
-      RobotState x = Rk4Step(x_, a, step);
+      RobotState x = Rk4Step(x_, a_, step);
       double t_new = t_end;
       Placement at = Place(x.q);
       if (armed_ && at.swing_foot_y <= 0.0) {
-        const double tau = LocateImpact(x_, a, step);
-        x = Rk4Step(x_, a, tau);
+        const double tau = LocateImpact(x_, a_, step);
+        x = Rk4Step(x_, a_, tau);
         at = Place(x.q);
         t_new = tau == step ? t_end : std::min(t_ + tau, t_end);
         impact = true;
@@ -426,19 +441,19 @@ bool Run::IntegrateTo(double t_target) {
       row_impulse_ns_ += force_(0) * dt;
       ++result_.integration_steps;
       x_ = x;
+      at_ = at;
       t_ = t_new;
-      a = Acceleration(x_);
-      if (!CheckState(t_, x_, a, at)) return false;
+      a_ = Acceleration(x_);
+      if (!CheckCurrentState()) return false;
       if (!(last_f1v_ > 0.0)) result_.pull_time_s += dt;
-      RecordHip(t_, at);
+      RecordHip(t_, at_);
       if (impact) break;
     }
     if (impact) {
       if (!ApplyImpact(t_, x_)) return false;
-      RecordHip(t_, Place(x_.q));
+      RecordHip(t_, at_);
       if (!CallController()) return false;
-      a = Acceleration(x_);
-      if (!CheckState(t_, x_, a)) return false;
+      if (!CheckCurrentState()) return false;
     }
   }
   return true;
@@ -469,9 +484,9 @@ SimulationResult Run::Execute(const InitialState& start) {
   stance_foot_x_ = start.stance_foot_x_m;
   t_ = 0.0;
   grid_k_ = 0;
-  hip_history_.reserve(static_cast<size_t>(end_s_ / options_.integration_step_s) + 64);
   result_.rows.reserve(static_cast<size_t>(end_s_ / options_.control_period_s) + 64);
-  RecordHip(t_, Place(x_.q));
+  at_ = Place(x_.q);
+  RecordHip(t_, at_);
 
   bool alive = AllFinite(x_.q) && AllFinite(x_.qd);
   if (!alive) Fall(t_, FallReason::kNan, "non-finite initial state");
@@ -480,7 +495,12 @@ SimulationResult Run::Execute(const InitialState& start) {
     const double t_target = NextBreakpoint(t_);
     alive = IntegrateTo(t_target);
     if (!alive) break;
-    force_ = HipForce(t_);
+    // A push edge: the same state, a new force.
+    const Vec2<double> force = HipForce(t_);
+    if (force != force_) {
+      force_ = force;
+      a_ = Acceleration(x_);
+    }
     if (t_ == GridTime(grid_k_ + 1)) {
       ++grid_k_;
       if (t_ < end_s_) alive = CallController();
@@ -497,21 +517,11 @@ SimulationResult Run::Execute(const InitialState& start) {
     row.q = x_.q;
     row.qd = x_.qd;
     row.u = u_;
-    const Vec2<double> hip = model_.Position(Point::kHip, x_.q);
-    row.hip_x_rel = hip(0);
-    row.hip_x = stance_foot_x_ + hip(0);
-    row.hip_y = hip(1);
-    row.hip_vx = model_.Velocity(Point::kHip, x_.q, x_.qd)(0);
-    row.stance_foot_x = stance_foot_x_;
-    row.swing_foot_y = SwingFootHeight(x_.q);
-    row.fx_ext = force_(0);
-    const Vec2<double> f1 = model_.GroundReaction(x_.q, x_.qd, Acceleration(x_), force_);
+    FillKinematics(&row);
+    const Vec2<double> f1 = model_.GroundReaction(x_.q, x_.qd, a_, force_);
     row.f1h = f1(0);
     row.f1v = f1(1);
     row.xcop = -u_(0) / f1(1);
-    const ThighPitch pitch = LeftThighPitch(x_.q, x_.qd, left_leg_in_stance_);
-    row.pitch = pitch.pitch_rad;
-    row.pitch_rate = pitch.rate_radps;
     result_.rows.push_back(row);
   }
   result_.duration_s = t_;
