@@ -189,6 +189,9 @@ struct BadInput {
   const char* names;  // the message must contain it
 };
 
+// Test names show the arguments.
+void PrintTo(const BadInput& input, std::ostream* os) { *os << input.args; }
+
 class SimulateBadInputTest : public SimulateToolTest,
                              public ::testing::WithParamInterface<BadInput> {};
 
