@@ -10,6 +10,7 @@ function(biped_add_tool name)
 endfunction()
 
 biped_add_tool(inspect_model)
+biped_add_tool(optimize_gait)
 biped_add_tool(simulate)
 
 if(BIPED_BUILD_BENCHMARKS)
