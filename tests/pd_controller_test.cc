@@ -19,18 +19,22 @@ ControllerInput At(const Gait& gait, double s, const Vec5<double>& dq, const Vec
   return in;
 }
 
+PdGains FeedbackOnly() {
+  PdGains gains;
+  gains.feedforward = false;
+  return gains;
+}
+
 TEST(PdControllerTest, IsStiffPdAroundTheGaitAtTheTimeSinceImpact) {
   const Gait gait = testing::MakeTestGait();
-  PdController pd(gait, PdGains());
+  PdController pd(gait, FeedbackOnly());
   const Vec5<double> dq(0.01, -0.02, 0.005, 0.0, 0.03), dqd(0.1, 0.2, -0.3, 0.4, -0.5);
   const double s = 0.37;
   const Vec5<double> expected = -1000.0 * dq - 10.0 * dqd;  // Kp = 1000, Kd = 10
   EXPECT_LT((pd.Compute(At(gait, s, dq, dqd)) - expected).norm(), 1e-9);
   // On the reference: no torque without feedforward, the gait's with it.
   EXPECT_LT(pd.Compute(At(gait, s, Vec5<double>::Zero(), Vec5<double>::Zero())).norm(), 1e-9);
-  PdGains with_ff;
-  with_ff.feedforward = true;
-  PdController ff(gait, with_ff);
+  PdController ff(gait, PdGains());  // feedforward by default
   const Vec5<double> u_gait = InterpolateGait(gait, s).u;
   ASSERT_GT(u_gait.norm(), 10.0);
   const TorqueBounds limits = TorqueBounds::Control();  // not clipped
@@ -42,7 +46,7 @@ TEST(PdControllerTest, IsStiffPdAroundTheGaitAtTheTimeSinceImpact) {
 
 TEST(PdControllerTest, SaturatesAtTheControlLimits) {
   const Gait gait = testing::MakeTestGait();
-  PdController pd(gait, PdGains());
+  PdController pd(gait, FeedbackOnly());
   // 1 rad of error on every joint asks for 1000 N*m.
   const Vec5<double> u =
       pd.Compute(At(gait, 0.2, Vec5<double>::Constant(-1.0), Vec5<double>::Zero()));
@@ -57,7 +61,7 @@ TEST(PdControllerTest, SaturatesAtTheControlLimits) {
 
 TEST(PdControllerTest, HoldsTheGaitsFinalStateAfterT) {
   const Gait gait = testing::MakeTestGait();
-  PdController pd(gait, PdGains());
+  PdController pd(gait, FeedbackOnly());
   ControllerInput in;
   in.time_since_impact_s = gait.T + 0.2;
   in.q = gait.nodes.back().q;

@@ -385,6 +385,40 @@ TEST(SimulatorTest, PoincareErrorIsTheDistanceToTheReference) {
   EXPECT_DOUBLE_EQ(impact.poincare_error, expected);
 }
 
+// --- The PD servo on a gait it can follow ----------------------------------------
+// On the perfect model, from the gait, no push, a stiff PD with the gait's
+// torque as feedforward at the servo rate (1 kHz) stays on an exactly
+// periodic and dynamically exact gait: every post-impact state is close to
+// the gait's, and the distance does not grow.  (On the 10 ms grid the same
+// servo drifts: 0.17 after the first step, 0.32 after the seventh, because a
+// Kp of 1000 sampled at 100 Hz is near the stability limit of the swing
+// calf.  And data/gait_vd0.5.csv, whose last two intervals are not smooth,
+// it does not follow at all; see README.)
+TEST(SimulatorTest, PdWithFeedforwardAtServoRateStaysOnAnExactGait) {
+  const Gait gait = testing::MakeTestGait();
+  PdGains gains;
+  gains.feedforward = true;
+  PdController pd(gait, gains);
+  SimulationOptions options;  // 6 s
+  options.control_period_s = 1e-3;
+  InitialState start;
+  start.state = {gait.nodes.front().q, gait.nodes.front().qd};
+  const RobotState reference = start.state;
+  const SimulationResult r = Simulate(options, start, reference, &pd);
+  ASSERT_FALSE(r.fell) << FallReasonName(r.fall_reason) << ": " << r.fall_detail;
+  // One step per T.
+  EXPECT_EQ(r.steps, static_cast<int>(options.duration_s / gait.T));
+  ASSERT_GE(r.impacts.size(), 6u);
+  double largest = 0.0;
+  for (const ImpactRecord& impact : r.impacts) largest = std::max(largest, impact.poincare_error);
+  EXPECT_LT(largest, 0.05);
+  EXPECT_LT(r.impacts.back().poincare_error, 1.5 * r.impacts.front().poincare_error);
+  // Walking at the gait's speed: step length / T.
+  const double gait_speed =
+      BipedModel().Position(Point::kSwingFoot, gait.nodes.back().q)(0) / gait.T;
+  EXPECT_NEAR(r.mean_speed_last_2s, gait_speed, 0.05 * gait_speed);
+}
+
 // --- Falls ---------------------------------------------------------------------------------
 TEST(SimulatorTest, PassiveRobotFallsAndTheRunStopsThere) {
   const Gait gait = testing::MakeTestGait();

@@ -12,8 +12,11 @@
 // lands.
 //
 // The feedforward term u*(s) (the gait's own torque) is optional; the paper
-// does not say whether its PD servo has one.  See pd_feedforward in
-// tools/simulate.cc for the default and why.
+// does not say whether its PD servo has one.  It is on by default: the
+// paper's PD walks for 6 s without a push, and on the gaits we have only the
+// feedforward variant walks at all (without it the servo lags the gait by
+// u*/Kp, up to 0.065 rad at the stance hip, and the first impact lands far
+// from the gait; README, "PD servo").
 #ifndef BIPED_PD_CONTROLLER_H_
 #define BIPED_PD_CONTROLLER_H_
 
@@ -30,8 +33,8 @@ struct PdGains {
   // all joints" (N*m/rad and N*m*s/rad).
   double kp = 1000.0;
   double kd = 10.0;
-  // Adds the gait's torque u*(s) to the PD law.
-  bool feedforward = false;
+  // Adds the gait's torque u*(s) to the PD law (see the file comment).
+  bool feedforward = true;
 };
 
 class PdController : public Controller {
