@@ -267,11 +267,17 @@ void GaitProblem::Build() {
     blocks_->height_penalty.push_back(
         std::make_unique<SwingFootHeightResidual::PenaltyType>(ConstraintKind::kInequality));
     auto* height = SwingFootHeightResidual::Create(
-        &model_, j == n / 2 ? options_.clearance_m : 0.0, blocks_->height_penalty.back().get());
+        &model_, MinimumFootHeight(j), blocks_->height_penalty.back().get());
     blocks_->height.push_back(&height->functor());
     p.AddResidualBlock(height, nullptr, Q(j));
   }
   SetRho(options_.initial_rho);
+}
+
+double GaitProblem::MinimumFootHeight(int j) const {
+  const int n = options_.num_intervals;
+  if (j == n / 2) return std::max(options_.clearance_m, options_.landing_clearance_m);
+  return j > n / 2 ? options_.landing_clearance_m : 0.0;
 }
 
 void GaitProblem::SetRho(const std::array<double, kNumFamilies>& rho) {
@@ -505,7 +511,7 @@ ConstraintViolations GaitProblem::Violations() const {
   for (int j = 1; j < n; ++j) {
     const double height = model_.Position(Point::kSwingFoot, Vec5<double>(ToVec5(Q(j))))(1);
     if (j == n / 2) v.clearance_m = std::max(0.0, options_.clearance_m - height);
-    v.foot_below_ground_m = std::max(v.foot_below_ground_m, -height);
+    v.foot_below_ground_m = std::max(v.foot_below_ground_m, MinimumFootHeight(j) - height);
   }
   v.final_posture = (ToVec5(Q(n)) - options_.qf).cwiseAbs().maxCoeff();
   const StateBounds& sb = options_.state_bounds;

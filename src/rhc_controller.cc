@@ -25,8 +25,14 @@ RhcController::RhcController(const BipedModel& model, const Gait& gait,
     : model_(model), options_(options), reference_(model, gait) {
   const std::string invalid = options_.Validate();
   CHECK(invalid.empty()) << invalid;
+  const TorqueBounds& authority = options_.torque_bounds;
+  const double max_torque = authority.u_max.cwiseAbs().maxCoeff();
   for (int i = 0; i < 2 * kNumJoints; ++i) {
-    sf_[i] = options_.endpoint_scale * options_.endpoint_weights[i];
+    const int joint = i % kNumJoints;
+    const double scale = options_.scale_by_torque_authority
+                             ? std::abs(authority.u_max(joint)) / max_torque
+                             : 1.0;
+    sf_[i] = options_.endpoint_scale * scale * options_.endpoint_weights[i];
   }
   const double tc = options_.horizon_s;
   const NodeWeight weight(0, 1, options_.epsilon, NodeWeight::Horizon::kFinite);
@@ -61,10 +67,16 @@ RhcController::RhcController(const BipedModel& model, const Gait& gait,
   // A 10-variable problem: dense QR, one thread, silent.
   solver_options_.linear_solver_type = ceres::DENSE_QR;
   solver_options_.num_threads = 1;
+  // The problem is linear in q(1) and u(0) but for the one-sided penalties:
+  // start and stay at Gauss-Newton steps.  From Ceres' default radius (1e4)
+  // the badly scaled directions (the dynamics penalty against the torque
+  // cost) stay damped for ~25 iterations, and a bound met on the way (|u1|
+  // <= 50) stalls the solve there (measured).
+  solver_options_.initial_trust_region_radius = 1e16;
   solver_options_.max_num_iterations = options_.max_iterations;
   solver_options_.logging_type = ceres::SILENT;
-  solver_options_.minimizer_progress_to_stdout = false;
-  solver_options_.function_tolerance = 1e-10;
+
+  solver_options_.function_tolerance = 1e-8;
   solver_options_.parameter_tolerance = 1e-10;
   solver_options_.gradient_tolerance = 1e-12;
 }
@@ -115,6 +127,10 @@ void RhcController::WriteSummaryFields(JsonWriter* json) const {
   json->Key("rhc_max_iterations").Value(max_iterations_used_);
   json->Key("rhc_failed_solves").Value(failed_solves_);
   json->Key("rhc_endpoint_scale").Value(options_.endpoint_scale);
+  json->Key("rhc_scale_by_torque_authority").Value(options_.scale_by_torque_authority);
+  json->Key("rhc_sf").BeginArray();
+  for (double w : sf_) json->Value(w);
+  json->EndArray();
   json->Key("rhc_horizon_s").Value(options_.horizon_s);
 }
 

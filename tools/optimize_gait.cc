@@ -40,6 +40,9 @@ DEFINE_string(u_min, "0,-500,-500,-500,-500",
               "lower torque bounds u1..u5 (N*m); u_min = u_max holds a torque constant");
 DEFINE_string(u_max, "0,500,500,500,500", "upper torque bounds u1..u5 (N*m)");
 DEFINE_double(clearance_m, 0.05, "foot clearance p2v(N/2) (m, eq. 24)");
+DEFINE_double(landing_clearance_m, 0.0,
+              "least swing-foot height at the nodes N/2 < j < N (m, >= 0); 0: only above "
+              "the ground, as CONVENTIONS.md requires");
 DEFINE_double(T_min_s, 0.2, "lower bound of the step duration T (s, > 0)");
 DEFINE_double(T_max_s, 3.0, "upper bound of the step duration T (s)");
 
@@ -126,6 +129,8 @@ GaitProblemOptions OptionsFromFlags(const BipedModel& model) {
   o.wr = FLAGS_wr;
   o.epsilon = FLAGS_epsilon;
   o.clearance_m = FLAGS_clearance_m;
+  if (!(FLAGS_landing_clearance_m >= 0)) tools::FlagError("landing_clearance_m", "must be >= 0");
+  o.landing_clearance_m = FLAGS_landing_clearance_m;
   o.min_duration_s = FLAGS_T_min_s;
   o.max_duration_s = FLAGS_T_max_s;
 

@@ -15,12 +15,14 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "biped/controller.h"
 #include "biped/gait.h"
 #include "biped/io.h"
 #include "biped/model.h"
 #include "biped/pd_controller.h"
+#include "biped/rhc_controller.h"
 #include "biped/simulation_output.h"
 #include "biped/simulator.h"
 #include "gflags/gflags.h"
@@ -60,6 +62,8 @@ DEFINE_double(friction_mu, biped::FallCriteria().friction_mu,
               "Coulomb friction coefficient at the stance foot (> 0), --contact=unilateral: "
               "|f1h| > mu f1v, or an impact impulse outside the cone, is a fall ('slip', "
               "'impact_slip'); inf disables both checks");
+DEFINE_double(joint_limit_margin_rad, biped::FallCriteria().joint_limit_margin_rad,
+              "a q_i farther than this outside Table 2's box is a fall, rad (> 0; inf: never)");
 DEFINE_double(gait_periodicity_tolerance, 1e-6,
               "largest accepted ||x(0) - Delta(x(N))||_inf of the gait (eq. 21), rad and "
               "rad/s");
@@ -67,6 +71,20 @@ DEFINE_double(pd_kp, biped::PdGains().kp, "PD proportional gain, N*m/rad (§4.4:
 DEFINE_double(pd_kd, biped::PdGains().kd, "PD derivative gain, N*m*s/rad (§4.4: 10)");
 DEFINE_bool(pd_feedforward, biped::PdGains().feedforward,
             "add the gait's torque to the PD law");
+DEFINE_double(rhc_horizon_s, biped::RhcOptions().horizon_s, "RHC horizon Tc, s (§4: 0.01)");
+DEFINE_string(rhc_sf, "working",
+              "the RHC's endpoint weights: working (Sf of §4 times 1e4, the ankle's pair "
+              "times its torque authority 50/500) | paper (Sf of §4 as printed, which falls; "
+              "see README)");
+DEFINE_double(rhc_endpoint_scale, -1,
+              "override the factor on Sf (> 0); default: the --rhc_sf setting's");
+DEFINE_string(rhc_endpoint_weights, "1,1,1,1,1,0.001,0.001,0.001,0.001,0.001",
+              "the diagonal of the RHC's Sf before scaling (10 numbers >= 0: q1..q5, then "
+              "qd1..qd5; §4's values by default)");
+DEFINE_double(rhc_dynamics_rho, biped::RhcOptions().dynamics_rho,
+              "penalty weight of the RHC's dynamics defect (> 0)");
+DEFINE_double(rhc_bounds_rho, biped::RhcOptions().bounds_rho,
+              "penalty weight of the RHC's q and qd boxes at the horizon's end (> 0)");
 
 namespace biped {
 namespace {
@@ -81,6 +99,7 @@ SimulationOptions OptionsFromFlags() {
   o.impulse_duration_s = FLAGS_impulse_duration_s;
   o.torso_mass_scale = FLAGS_torso_mass_scale;
   o.fall.friction_mu = FLAGS_friction_mu;
+  o.fall.joint_limit_margin_rad = FLAGS_joint_limit_margin_rad;
   o.fall.contact = FLAGS_contact == "pinned" ? ContactModel::kPinned : ContactModel::kUnilateral;
   return o;
 }
@@ -152,9 +171,41 @@ std::unique_ptr<Controller> MakeController(const std::string& name, const Gait& 
     return std::make_unique<PdController>(gait, gains);
   }
   if (name == "rhc") {
-    tools::FlagError("controller",
-                     "'rhc' is not implemented yet (receding horizon control is still being "
-                     "written); use --controller=pd");
+    RhcOptions options;
+    if (FLAGS_rhc_sf == "paper") {
+      options = RhcOptions::PaperLiteral();
+    } else if (FLAGS_rhc_sf != "working") {
+      tools::FlagError("rhc_sf", "unknown setting '" + FLAGS_rhc_sf + "' (valid: working, paper)");
+    }
+    options.horizon_s = FLAGS_rhc_horizon_s;
+    if (!gflags::GetCommandLineFlagInfoOrDie("rhc_endpoint_scale").is_default) {
+      options.endpoint_scale = FLAGS_rhc_endpoint_scale;
+    }
+    options.dynamics_rho = FLAGS_rhc_dynamics_rho;
+    std::vector<double> weights;
+    std::string why;
+    if (!tools::ParseFiniteList(FLAGS_rhc_endpoint_weights, 2 * kNumJoints, &weights, &why)) {
+      tools::FlagError("rhc_endpoint_weights", why);
+    }
+    for (int i = 0; i < 2 * kNumJoints; ++i) {
+      if (weights[i] < 0) tools::FlagError("rhc_endpoint_weights", "weights must be >= 0");
+      options.endpoint_weights[i] = weights[i];
+    }
+    options.bounds_rho = FLAGS_rhc_bounds_rho;
+    if (!(options.bounds_rho > 0) || !std::isfinite(options.bounds_rho)) {
+      tools::FlagError("rhc_bounds_rho", "must be a finite number > 0");
+    }
+    if (!(options.horizon_s > 0) || !std::isfinite(options.horizon_s)) {
+      tools::FlagError("rhc_horizon_s", "must be a finite number > 0");
+    }
+    if (!(options.endpoint_scale > 0) || !std::isfinite(options.endpoint_scale)) {
+      tools::FlagError("rhc_endpoint_scale", "must be a finite number > 0");
+    }
+    if (!(options.dynamics_rho > 0) || !std::isfinite(options.dynamics_rho)) {
+      tools::FlagError("rhc_dynamics_rho", "must be a finite number > 0");
+    }
+    static const BipedModel controller_model;  // Table 1: the controller's model
+    return std::make_unique<RhcController>(controller_model, gait, options);
   }
   tools::FlagError("controller", "unknown controller '" + name + "'");
 }

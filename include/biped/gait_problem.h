@@ -55,6 +55,11 @@ struct GaitProblemOptions {
   // Pre-impact posture q(N) in relative coordinates (eq. 20).
   Vec5<double> qf = PaperPreImpactPosture(BipedModel());
   double clearance_m = 0.05;       // eq. 24 at N/2
+  // The swing foot's least height at the nodes of the landing half,
+  // N/2 < j < N (0 at the nodes before).  With 0 the optimum grazes the
+  // ground a few nodes before N (measured: at j = 48), which in continuous
+  // time is an impact before the step's end.
+  double landing_clearance_m = 0.0;
   double min_duration_s = 0.2;     // eq. 19 (T > 0) as a box
   double max_duration_s = 3.0;
 
@@ -101,7 +106,7 @@ struct ConstraintViolations {
   double final_posture = 0.0;        // ||q(N) - qf||_inf
   double joint_rate_radps = 0.0;     // how far any qd(j) leaves its box
   double clearance_m = 0.0;          // max(0, 0.05 - p2v(N/2))
-  double foot_below_ground_m = 0.0;  // max_j max(0, -p2v(j)), j = 1..N-1
+  double foot_below_ground_m = 0.0;  // max_j max(0, h_min(j) - p2v(j)), j = 1..N-1
   double q_box = 0.0;                // (Ceres bounds; 0 unless broken)
   double u_box = 0.0;
   double Inequalities() const;
@@ -185,6 +190,9 @@ class GaitProblem {
   // gradient points inside are released.  Returns how many are held.
   int UpdateActiveSet();
   void ApplyManifold(int j);
+  // Least swing-foot height at interior node j (eq. 24, CONVENTIONS.md, and
+  // the landing clearance).
+  double MinimumFootHeight(int j) const;
 
   const BipedModel& model_;
   GaitProblemOptions options_;

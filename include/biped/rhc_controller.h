@@ -30,11 +30,28 @@ namespace biped {
 
 struct RhcOptions {
   double horizon_s = 0.01;  // Tc
-  // The diagonal of Sf (§4: 1 on q, 1e-3 on qd) ...
+  // The diagonal of Sf: §4's values, 1 on q and 1e-3 on qd ...
   std::array<double, 2 * kNumJoints> endpoint_weights = {1, 1, 1, 1, 1,
                                                          1e-3, 1e-3, 1e-3, 1e-3, 1e-3};
-  // ... times this factor (1: the paper's literal setting).
-  double endpoint_scale = 1.0;
+  // ... times endpoint_scale, and each joint's pair (q_i, qd_i) times its
+  // torque authority u_max,i / max_j u_max,j if scale_by_torque_authority.
+  //
+  // The paper's literal Sf (scale 1, no authority scaling) falls within a
+  // step: the torque term wu Tc |u|^2 outweighs the endpoint by ~1e4 (Sf_qd
+  // Tc^2 against wu Tc M^2), so u(0) is a small fraction of what tracking
+  // needs.  The working setting scales Sf until the endpoint dominates
+  // (1e4 ~ 10 max M^2) and weights the ankle, which has 50 N*m against the
+  // other joints' 500, by 0.1: demanding the nearly passive ankle track as
+  // hard as the others makes the solution borrow knee torque to move it.
+  double endpoint_scale = 1e4;
+  bool scale_by_torque_authority = true;
+  // The paper's literal endpoint: Sf as printed in §4.
+  static RhcOptions PaperLiteral() {
+    RhcOptions o;
+    o.endpoint_scale = 1.0;
+    o.scale_by_torque_authority = false;
+    return o;
+  }
   // The Lagrangian of eq. 16, as in the gait optimization (Table 2).
   double wu = 1e-4, wv = 1e2, wr = 1e-6;
   double epsilon = 0.36787944117144233;
@@ -42,7 +59,9 @@ struct RhcOptions {
   TorqueBounds torque_bounds = TorqueBounds::Control();
   StateBounds state_bounds;
   // Penalty weights of the dynamics defect (N*m) and of the state boxes.
-  double dynamics_rho = 1e6;
+  // The dynamics must outweigh the scaled endpoint, or the solution breaks
+  // eq. 18 to reach the reference (measured: defects of 50 N*m at 1e6).
+  double dynamics_rho = 1e8;
   double bounds_rho = 1e4;
   int max_iterations = 20;
 
