@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <deque>
 #include <cmath>
+#include <deque>
 #include <sstream>
 #include <utility>
 
@@ -94,8 +94,8 @@ class Run {
   }
   // Where the points the checks look at are, from one evaluation of the link
   // angles' sines and cosines: p = sum_i c_i (sin theta_i, cos theta_i) with
-  // the model's coefficients (model.h).  Model::Position would evaluate them
-  // once per point.
+  // the model's coefficients (model.h).  BipedModel::Position would evaluate
+  // them once per point.
   struct Placement {
     double stance_knee_y, hip_x, hip_y, torso_top_y, swing_knee_y, swing_foot_x, swing_foot_y;
   };
@@ -130,18 +130,15 @@ class Run {
   // Integrates from t_ to t_target with u_ and force_ held, handling impacts
   // and falls.  Returns false on a fall.
   bool IntegrateTo(double t_target);
-  // Checks the state x at time t, whose acceleration under u_ and force_ is
-  // a and whose points are at `at`; updates the statistics and the arming.
-  // Returns false on a fall.
-  bool CheckState(double t, const RobotState& x, const Vec5<double>& a, const Placement& at);
-  // The same for the current state.
-  bool CheckCurrentState() { return CheckState(t_, x_, a_, at_); }
+  // Checks the current state (t_, x_ with a_ and at_); updates the
+  // statistics and the arming.  Returns false on a fall.
+  bool CheckState();
   void Fall(double t, FallReason reason, const std::string& detail);
   // Finds the impact inside the step from (t0, x0) of length h: returns tau.
   double LocateImpact(const RobotState& x0, const Vec5<double>& a0, double h) const;
-  // Applies eq. 6 at time t to the pre-impact state x.  Returns false on a
+  // Applies eq. 6 to the current (pre-impact) state.  Returns false on a
   // fall (an impact the contact model cannot produce).
-  bool ApplyImpact(double t, const RobotState& x);
+  bool ApplyImpact();
   // The row's positions, velocities and pitch at the current state.
   void FillKinematics(TimeSeriesRow* row) const;
   // Ends the current row's interval at t: its fx_ext is the mean force.
@@ -238,13 +235,12 @@ bool Run::CallController() {
 }
 
 void Run::FillKinematics(TimeSeriesRow* row) const {
-  const Placement& at = at_;
-  row->hip_x_rel = at.hip_x;
-  row->hip_x = stance_foot_x_ + at.hip_x;
-  row->hip_y = at.hip_y;
+  row->hip_x_rel = at_.hip_x;
+  row->hip_x = stance_foot_x_ + at_.hip_x;
+  row->hip_y = at_.hip_y;
   row->hip_vx = model_.Velocity(Point::kHip, x_.q, x_.qd)(0);
   row->stance_foot_x = stance_foot_x_;
-  row->swing_foot_y = at.swing_foot_y;
+  row->swing_foot_y = at_.swing_foot_y;
   row->fx_ext = force_(0);
   const ThighPitch pitch = LeftThighPitch(x_.q, x_.qd, left_leg_in_stance_);
   row->pitch = pitch.pitch_rad;
@@ -257,8 +253,11 @@ void Run::CloseRowInterval(double t) {
   if (length > 0.0) result_.rows.back().fx_ext = row_impulse_ns_ / length;
 }
 
-bool Run::CheckState(double t, const RobotState& x, const Vec5<double>& a,
-                     const Placement& y) {
+bool Run::CheckState() {
+  const double t = t_;
+  const RobotState& x = x_;
+  const Vec5<double>& a = a_;
+  const Placement& y = at_;
   if (!AllFinite(x.q) || !AllFinite(x.qd) || !AllFinite(a)) {
     Fall(t, FallReason::kNan, "non-finite state");
     return false;
@@ -360,17 +359,18 @@ double Run::LocateImpact(const RobotState& x0, const Vec5<double>& a0, double h)
   return hi;
 }
 
-bool Run::ApplyImpact(double t, const RobotState& x) {
-  const ImpactResult<double> impact = model_.Impact(x.q, x.qd);
+bool Run::ApplyImpact() {
+  const double t = t_;
+  const ImpactResult<double> impact = model_.Impact(x_.q, x_.qd);
   ImpactRecord record;
   record.t = t;
-  record.minus = x;
+  record.minus = x_;
   record.plus = {impact.q_plus, impact.qd_plus};
-  record.swing_foot_height_m = SwingFootHeight(x.q);
-  record.swing_foot_vy_mps = model_.Velocity(Point::kSwingFoot, x.q, x.qd)(1);
+  record.swing_foot_height_m = at_.swing_foot_y;
+  record.swing_foot_vy_mps = model_.Velocity(Point::kSwingFoot, x_.q, x_.qd)(1);
   record.impulse = impact.impulse;
   record.old_stance_foot_velocity = impact.old_stance_foot_velocity;
-  record.step_length_m = model_.Position(Point::kSwingFoot, x.q)(0);
+  record.step_length_m = at_.swing_foot_x;
   if (poincare_reference_) {
     Eigen::Matrix<double, 10, 1> error;
     error << impact.q_plus - poincare_reference_->q, impact.qd_plus - poincare_reference_->qd;
@@ -384,7 +384,6 @@ bool Run::ApplyImpact(double t, const RobotState& x) {
   x_ = record.plus;
   at_ = Place(x_.q);
   a_ = Acceleration(x_);  // the held torque, until the controller is called
-  t_ = t;
   last_impact_s_ = t;
   armed_ = false;
   ++result_.steps;
@@ -412,11 +411,11 @@ bool Run::ApplyImpact(double t, const RobotState& x) {
 }
 
 bool Run::IntegrateTo(double t_target) {
-  if (!CheckCurrentState()) return false;
+  if (!CheckState()) return false;
   while (t_ < t_target) {
     const double t_begin = t_;
-    const int n = std::max(
-        1, static_cast<int>(std::ceil((t_target - t_begin) / options_.integration_step_s - kStepCountSlack)));
+    const double span_in_steps = (t_target - t_begin) / options_.integration_step_s;
+    const int n = std::max(1, static_cast<int>(std::ceil(span_in_steps - kStepCountSlack)));
     const double h = (t_target - t_begin) / n;
     bool impact = false;
     for (int s = 1; s <= n; ++s) {
@@ -444,16 +443,16 @@ bool Run::IntegrateTo(double t_target) {
       at_ = at;
       t_ = t_new;
       a_ = Acceleration(x_);
-      if (!CheckCurrentState()) return false;
+      if (!CheckState()) return false;
       if (!(last_f1v_ > 0.0)) result_.pull_time_s += dt;
       RecordHip(t_, at_);
       if (impact) break;
     }
     if (impact) {
-      if (!ApplyImpact(t_, x_)) return false;
+      if (!ApplyImpact()) return false;
       RecordHip(t_, at_);
       if (!CallController()) return false;
-      if (!CheckCurrentState()) return false;
+      if (!CheckState()) return false;
     }
   }
   return true;

@@ -183,7 +183,9 @@ struct SimulationResult {
   double sum_sq_torque = 0.0;   // integral of u^T u dt (exact: u is held)
   double mean_speed_last_2s = std::numeric_limits<double>::quiet_NaN();
   // Over every checked state (each RK4 step's end and each interval's
-  // start) that is not a fall; xcop and the friction ratios where f1v > 0.
+  // start): xcop and the friction ratios where f1v > 0 and the state is not
+  // a fall (so a slip's ratio is in fall_detail: run with mu = inf to see
+  // the whole demand); min_f1v also at the state that fell.
   double max_abs_xcop = 0.0;
   double min_f1v = std::numeric_limits<double>::infinity();
   double min_f1v_push = std::numeric_limits<double>::infinity();  // while pushed
