@@ -117,6 +117,7 @@ TEST(RhcControllerTest, StiffEndpointLandsOnTheReference) {
   RhcOptions options;
   options.endpoint_weights = {1, 1, 1, 1, 1, 0, 0, 0, 0, 0};
   options.endpoint_scale = 1e8;
+  options.scale_by_torque_authority = false;
   RhcController rhc(model, gait, options);
   const GaitNode& node = gait.nodes[20];
   ControllerInput in;

@@ -148,12 +148,23 @@ TEST_F(SimulateToolTest, DefaultsAreTheConventions) {
   EXPECT_EQ(summary["pd_kd"].number, 10.0);
 }
 
-TEST_F(SimulateToolTest, RhcIsTheDefaultAndIsNotImplementedYet) {
-  const auto r = RunTool("simulate", "--gait=" + gait_path_ + Outputs());
+TEST_F(SimulateToolTest, RhcIsTheDefaultAndReportsItsSolves) {
+  const auto r = RunTool("simulate", "--duration_s=0.3 --gait=" + gait_path_ + Outputs());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Json summary = ParseJson(testing::ReadFile(json_path_));
+  EXPECT_EQ(summary["controller"].string, "rhc");
+  EXPECT_GT(summary["solve_us"]["median"].number, 0.0);
+  EXPECT_GE(summary["solve_us"]["p99"].number, summary["solve_us"]["median"].number);
+  EXPECT_GE(summary["solve_us"]["max"].number, summary["solve_us"]["p99"].number);
+  EXPECT_TRUE(summary.Has("rhc_max_dynamics_defect_nm"));
+  EXPECT_EQ(summary["rhc_failed_solves"].number, 0.0);
+}
+
+TEST_F(SimulateToolTest, RhcSettingIsValidated) {
+  const auto r = RunTool("simulate", "--rhc_sf=magic --gait=" + gait_path_ + Outputs());
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(testing::CountLines(r.err), 1) << r.err;
-  EXPECT_NE(r.err.find("--controller"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("rhc"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--rhc_sf"), std::string::npos) << r.err;
   EXPECT_FALSE(testing::FileExists(csv_path_));
   EXPECT_FALSE(testing::FileExists(json_path_));
 }
