@@ -24,6 +24,13 @@ if(BIPED_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer -O1)
   add_link_options(-fsanitize=address,undefined)
+  # Eigen stops trusting glibc's 16-byte malloc alignment under ASan
+  # (__SANITIZE_ADDRESS__) and switches to its own offset-storing allocator,
+  # while Debian's libceres (built without ASan) uses plain malloc: an Eigen
+  # object allocated on one side and freed on the other (e.g. the matrices in
+  # ceres::GradientChecker::ProbeResults) is then a heap-buffer-overflow.
+  # Keep the library's allocation convention.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 # Warnings for our own targets only (Eigen and Ceres headers are system headers).

@@ -30,7 +30,7 @@
 
 // The contract's flags (CONVENTIONS.md), with its defaults.
 DEFINE_string(controller, "rhc", "controller: rhc | pd");
-DEFINE_string(gait, "data/gait_vd0.5.csv",
+DEFINE_string(gait, "data/gait_vd0.5_landing5mm.csv",
               "gait file (CONVENTIONS.md): the reference of the controllers, the start "
               "state of --start=gait and the target of poincare_error");
 DEFINE_double(duration_s, 6.0, "simulated time, s (> 0)");
