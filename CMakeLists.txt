@@ -53,6 +53,21 @@ target_include_directories(biped PUBLIC
 target_link_libraries(biped PUBLIC Ceres::ceres Eigen3::Eigen glog::glog gflags)
 target_compile_options(biped PRIVATE ${BIPED_WARNINGS})
 
+# IPOPT is optional: only the solver comparison (tools/bench_ipopt and its
+# test) needs it; the main and test commands work without it.
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(IPOPT QUIET IMPORTED_TARGET ipopt)
+endif()
+if(IPOPT_FOUND)
+  message(STATUS "IPOPT ${IPOPT_VERSION} found: building biped_ipopt, bench_ipopt and its test")
+  add_library(biped_ipopt src/ipopt_gait_nlp.cc)
+  target_link_libraries(biped_ipopt PUBLIC biped PkgConfig::IPOPT)
+  target_compile_options(biped_ipopt PRIVATE ${BIPED_WARNINGS})
+else()
+  message(STATUS "IPOPT not found (Debian: coinor-libipopt-dev): bench_ipopt is not built")
+endif()
+
 add_subdirectory(tools)
 
 if(BIPED_BUILD_TESTS)

@@ -156,6 +156,26 @@ double GaitProblem::StepLength() const {
   return model_.Position(Point::kSwingFoot, Vec5<double>(options_.qf))(0);
 }
 
+GaitVariables GaitProblem::Variables() const {
+  const int n = options_.num_intervals;
+  GaitVariables v;
+  for (int j = -1; j <= n; ++j) v.q.push_back(ToVec5(Q(j)));
+  for (int j = 0; j < n; ++j) v.u.push_back(ToVec5(U(j)));
+  v.duration_s = duration_;
+  return v;
+}
+
+void GaitProblem::SetVariables(const GaitVariables& variables) {
+  const int n = options_.num_intervals;
+  CHECK_EQ(static_cast<int>(variables.q.size()), n + 2) << "q(-1..N) expected";
+  CHECK_EQ(static_cast<int>(variables.u.size()), n) << "u(0..N-1) expected";
+  CHECK(variables.q[1] == ToVec5(Q(0))) << "q(0) is the constant R qf (eq. 21)";
+  CHECK(variables.q[n + 1] == ToVec5(Q(n))) << "q(N) is the constant qf (eq. 20)";
+  for (int j = -1; j <= n; ++j) Eigen::Map<Vec5<double>>(Q(j)) = variables.q[j + 1];
+  for (int j = 0; j < n; ++j) Eigen::Map<Vec5<double>>(U(j)) = variables.u[j];
+  duration_ = variables.duration_s;
+}
+
 void GaitProblem::Build() {
   const int n = options_.num_intervals;
   const StateBounds& sb = options_.state_bounds;
@@ -295,6 +315,7 @@ ceres::Solver::Options GaitProblem::SolverOptions() const {
   o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
   o.linear_solver_type = options_.linear_solver;
   o.sparse_linear_algebra_library_type = options_.sparse_library;
+  o.preconditioner_type = options_.preconditioner;
   o.num_threads = options_.num_threads;
   o.max_num_iterations = options_.max_iterations_per_stage;
   // Ceres follows every step on a problem with bounds by a projected line

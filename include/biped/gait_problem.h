@@ -91,6 +91,7 @@ struct GaitProblemOptions {
   // --- Ceres ---
   ceres::LinearSolverType linear_solver = ceres::SPARSE_SCHUR;
   ceres::SparseLinearAlgebraLibraryType sparse_library = ceres::SUITE_SPARSE;
+  ceres::PreconditionerType preconditioner = ceres::JACOBI;  // ITERATIVE_SCHUR only
   int max_iterations_per_stage = 200;
   int num_threads = 1;
   bool log_iterations = false;  // Ceres' per-iteration table on stdout
@@ -134,6 +135,16 @@ struct StageReport {
   double cost_j1 = 0.0;
 };
 
+// The decision variables in the layout of the class comment, for another
+// solver of the same problem (tools/bench_ipopt): it starts from Variables()
+// and hands its solution back through SetVariables(), so that Violations()
+// and CostJ1() measure both solvers' solutions alike.
+struct GaitVariables {
+  std::vector<Vec5<double>> q;  // N + 2 nodes, q(-1) first: q[j + 1] is q(j)
+  std::vector<Vec5<double>> u;  // N nodes, u(0..N-1)
+  double duration_s = 0.0;      // T
+};
+
 struct GaitSolveResult {
   bool converged = false;  // every tolerance met
   std::vector<StageReport> stages;
@@ -164,6 +175,14 @@ class GaitProblem {
   double CostJ1() const;
   double duration_s() const { return duration_; }
   double StepLength() const;
+  GaitVariables Variables() const;
+  // Replaces the variables.  q(0) = R qf and q(N) = qf are constants of the
+  // problem (eq. 20-21): the new ones must equal them (CHECK).  The penalty
+  // weights and multipliers are left as they are.
+  void SetVariables(const GaitVariables& variables);
+  // Least swing-foot height at interior node j, 0 < j < N: eq. 24's clearance
+  // at N/2, the landing clearance after it, 0 before (CONVENTIONS.md).
+  double MinimumFootHeight(int j) const;
   // The gait file's contents (CONVENTIONS.md) of the current variables.
   Gait ToGait() const;
 
@@ -190,9 +209,6 @@ class GaitProblem {
   // gradient points inside are released.  Returns how many are held.
   int UpdateActiveSet();
   void ApplyManifold(int j);
-  // Least swing-foot height at interior node j (eq. 24, CONVENTIONS.md, and
-  // the landing clearance).
-  double MinimumFootHeight(int j) const;
 
   const BipedModel& model_;
   GaitProblemOptions options_;

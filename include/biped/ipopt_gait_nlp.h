@@ -1,0 +1,99 @@
+// The gait problem of GaitProblem (the paper's §3.1, eq. 11-26) as a
+// constrained NLP for IPOPT, to compare the two solvers on the same problem
+// (tools/bench_ipopt).  Built only when IPOPT is found (library biped_ipopt).
+//
+// Same transcription, same variables, same functors:
+//
+//   x = (q(-1), ..., q(N), u(0), ..., u(N-1), T),   n = 10 N + 11
+//
+//   min  J1 = sum_j  r_j^T r_j            eq. 15-16: the TorqueCost, SpeedCost
+//                                         and FrictionCost residuals of node j
+//   s.t. M qdd(j) + h - u(j) = 0          eq. 18, j = 0..N-1 (DynamicsResidual)
+//        qd(0) - Delta_qd(x(N)) = 0       eq. 21, velocity half (PeriodicityResidual)
+//        qd_min <= qd(j) <= qd_max        eq. 22, j = 0..N (JointRateBoundResidual)
+//        h_min(j) - p2v(j) <= 0           eq. 24 and CONVENTIONS.md, j = 1..N-1
+//        q_min <= q(j) <= q_max           eq. 22, j = 1..N-1: variable bounds
+//        u_min <= u(j) <= u_max           eq. 23: variable bounds (u1 = 0 fixed)
+//        T_min <= T <= T_max              eq. 19: variable bounds
+//        q(0) = R qf, q(N) = qf           eq. 20-21: fixed variables
+//
+// Every constraint row is the functor's templated Constraint(); its Jacobian
+// comes from the same code through ceres::Jet.  The position half of eq. 21,
+// q(0) - R q(N), is dropped: both nodes are fixed (IPOPT takes them out as
+// parameters), so the five rows are identically zero with a zero Jacobian,
+// which would make the constraint Jacobian rank-deficient for nothing.
+// GaitProblem::Violations() still measures them at IPOPT's solution.
+#ifndef BIPED_IPOPT_GAIT_NLP_H_
+#define BIPED_IPOPT_GAIT_NLP_H_
+
+#include <string>
+
+#include "biped/gait_problem.h"
+#include "biped/model.h"
+
+namespace biped {
+
+enum class IpoptHessian {
+  // The Lagrangian's Hessian by forward differences of the exact (Jet)
+  // gradients of each block, ~1e-8 relative error.  Not exact second
+  // derivatives: Ceres 2.1's Jet cannot be nested (its Jet-scalar operators
+  // do not deduce for Jet<Jet<double, N>, M> with double constants, which the
+  // model's templated code is full of).
+  kDifferencedJets,
+  kLimitedMemory,  // IPOPT's L-BFGS (hessian_approximation limited-memory)
+};
+
+// What IPOPT is given.  The defaults are IPOPT's own except where a comment
+// says why.
+struct IpoptGaitSettings {
+  IpoptHessian hessian = IpoptHessian::kDifferencedJets;
+  int lbfgs_memory = 6;       // limited_memory_max_history (IPOPT's default)
+  double tol = 1e-8;          // IPOPT's overall (scaled) NLP error, its default
+  int max_iterations = 3000;  // max_iter
+  int print_level = 0;        // IPOPT's own output on stdout, 0..12
+  // IPOPT's bound_relax_factor; its default 1e-8 relaxes every bound by that
+  // (relative) amount, and at the end IPOPT projects x back into the original
+  // bounds (honor_original_bounds): a knee on its bound moves by ~1e-8 rad,
+  // which through qdd = (q(j+1) - 2 q(j) + q(j-1)) / dt^2 (eq. 14) breaks the
+  // dynamics by ~1e-4 N*m (measured, N = 10), far above their tolerance.
+  // 0: no relaxation, IPOPT stays inside the box.
+  double bound_relax_factor = 0.0;
+  // IPOPT's derivative checker: "none", "first-order", "second-order".
+  std::string derivative_test = "none";
+};
+
+struct IpoptGaitResult {
+  bool solved = false;  // IPOPT reports Solve_Succeeded
+  std::string status;   // IPOPT's return status, readable
+  int iterations = 0;
+  double wall_time_s = 0.0;        // IPOPT's OptimizeTNLP, all included
+  double evaluation_time_s = 0.0;  // of it, in our callbacks (f, g, derivatives)
+  double hessian_time_s = 0.0;     // of that, in the Hessian
+  int num_variables = 0;           // n, fixed ones included
+  int num_constraints = 0;         // m
+};
+
+// Solves the NLP with IPOPT from the problem's current variables (e.g. the
+// plain interpolation of a fresh GaitProblem) and writes IPOPT's final point
+// back into the problem (GaitProblem::SetVariables), so that Violations() and
+// CostJ1() measure it.  The tolerances are GaitProblem's: IPOPT's
+// constr_viol_tol is the smallest of them and each family's rows are scaled
+// by that over the family's own tolerance (the dynamics rows by 1e-8 / 1e-6),
+// so that IPOPT's feasibility test is exactly GaitProblem's.
+IpoptGaitResult SolveGaitWithIpopt(const BipedModel& model, const IpoptGaitSettings& settings,
+                                   GaitProblem* problem);
+
+// The NLP evaluated at the problem's current variables, as IPOPT would see it
+// (row scaling undone): for checking the formulation against GaitProblem's.
+struct GaitNlpEvaluation {
+  double objective = 0.0;        // J1
+  double dynamics_nm = 0.0;      // max |row| of eq. 18
+  double periodicity = 0.0;      // max |row| of eq. 21's velocity half
+  double joint_rate_radps = 0.0;  // how far any qd(j) leaves its box
+  double foot_height_m = 0.0;    // max(0, h_min(j) - p2v(j))
+};
+GaitNlpEvaluation EvaluateGaitNlp(const BipedModel& model, const GaitProblem& problem);
+
+}  // namespace biped
+
+#endif  // BIPED_IPOPT_GAIT_NLP_H_
