@@ -644,7 +644,7 @@ void SetIpoptOptions(const IpoptGaitSettings& s, double constraint_violation_tol
   o->SetStringValue("sb", "yes");  // no banner
   o->SetIntegerValue("print_level", s.print_level);
   o->SetStringValue("linear_solver", "mumps");  // the only one Debian's IPOPT has
-  o->SetStringValue("mu_strategy", "adaptive");
+  o->SetStringValue("mu_strategy", s.mu_strategy);
   o->SetNumericValue("tol", s.tol);
   o->SetNumericValue("constr_viol_tol", constraint_violation_tolerance);
   // An "acceptable" stop must still meet our feasibility (IPOPT's default

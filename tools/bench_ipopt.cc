@@ -42,6 +42,7 @@ DEFINE_string(ipopt_hessians, "differenced_jets,lbfgs",
               "IPOPT rows, comma-separated: differenced_jets (the Lagrangian's Hessian by "
               "forward differences of the Jet gradients), lbfgs (limited-memory)");
 DEFINE_int32(lbfgs_memory, 6, "IPOPT's limited_memory_max_history (>= 1)");
+DEFINE_string(ipopt_mu_strategy, "adaptive", "IPOPT's mu_strategy: adaptive, monotone");
 DEFINE_double(ipopt_tol, 1e-8, "IPOPT's tol, the overall scaled NLP error (> 0)");
 DEFINE_int32(ipopt_max_iterations, 3000, "IPOPT's max_iter (>= 1)");
 DEFINE_double(ipopt_bound_relax_factor, 0.0,
@@ -155,16 +156,21 @@ std::vector<CeresSetting> AllCeresSettings() {
   return settings;
 }
 
-// One row of the table.
+// One row of the table: a solver setting and its samples, one per cold start.
 struct Row {
   std::string solver;
-  std::vector<double> wall_s;
-  std::string iterations;
+  bool is_ipopt = false;
+  IpoptHessian hessian = IpoptHessian::kDifferencedJets;  // IPOPT rows
+  CeresSetting ceres;                                      // Ceres rows
+  std::vector<double> wall_s, iterations, stages;
+  // Where the time goes: IPOPT: our callbacks, of which the Hessian;
+  // Ceres: residual and Jacobian evaluation, the linear solver.
+  std::vector<double> part_a_s, part_b_s;
   double j1 = 0.0;
   ConstraintViolations violations;
-  bool ok = true;  // every repetition met every tolerance (and IPOPT succeeded)
+  bool ok = true;  // every cold start met every tolerance (and IPOPT succeeded)
   std::string status;
-  std::string breakdown;  // where the time goes, one line
+  GaitVariables solution;  // the last cold start's, for the minimum check
 };
 
 GaitProblemOptions ProblemOptions() {
@@ -177,6 +183,7 @@ IpoptGaitSettings IpoptSettings(IpoptHessian hessian) {
   IpoptGaitSettings s;
   s.hessian = hessian;
   s.lbfgs_memory = FLAGS_lbfgs_memory;
+  s.mu_strategy = FLAGS_ipopt_mu_strategy;
   s.tol = FLAGS_ipopt_tol;
   s.max_iterations = FLAGS_ipopt_max_iterations;
   s.print_level = FLAGS_ipopt_print_level;
@@ -184,82 +191,79 @@ IpoptGaitSettings IpoptSettings(IpoptHessian hessian) {
   return s;
 }
 
-Row TimeIpopt(const BipedModel& model, IpoptHessian hessian, const std::string& name,
-              bool derivative_test) {
-  Row row;
-  row.solver = "IPOPT, " + name;
-  std::vector<double> iterations, evaluation, hessian_s;
-  for (int r = 0; r < FLAGS_repetitions; ++r) {
-    IpoptGaitSettings settings = IpoptSettings(hessian);
-    if (derivative_test && r == 0) settings.derivative_test = FLAGS_ipopt_derivative_test;
-    const auto start = Clock::now();
-    GaitProblem problem(model, ProblemOptions());
+// One cold start: a fresh GaitProblem (the guess), then the solve, timed
+// together.
+void RunOnce(const BipedModel& model, bool derivative_test, Row* row) {
+  GaitProblemOptions options = ProblemOptions();
+  const auto start = Clock::now();
+  if (row->is_ipopt) {
+    IpoptGaitSettings settings = IpoptSettings(row->hessian);
+    if (derivative_test) settings.derivative_test = FLAGS_ipopt_derivative_test;
+    GaitProblem problem(model, options);
     const IpoptGaitResult result = SolveGaitWithIpopt(model, settings, &problem);
-    row.wall_s.push_back(SecondsSince(start));
-    iterations.push_back(result.iterations);
-    evaluation.push_back(result.evaluation_time_s);
-    hessian_s.push_back(result.hessian_time_s);
-    row.j1 = problem.CostJ1();
-    row.violations = problem.Violations();
-    row.ok &= result.solved && problem.WithinTolerances(row.violations);
-    row.status = result.status;
+    row->wall_s.push_back(SecondsSince(start));
+    row->iterations.push_back(result.iterations);
+    row->part_a_s.push_back(result.evaluation_time_s);
+    row->part_b_s.push_back(result.hessian_time_s);
+    row->j1 = problem.CostJ1();
+    row->violations = problem.Violations();
+    row->ok &= result.solved && problem.WithinTolerances(row->violations);
+    row->status = result.status;
+    row->solution = problem.Variables();
+    return;
   }
-  char text[64];
-  std::snprintf(text, sizeof(text), "%.0f", Median(iterations));
-  row.iterations = text;
-  const double total = Median(row.wall_s);
-  char line[256];
-  std::snprintf(line, sizeof(line),
-                "%s: %s; our callbacks %.3f s (%.0f %%), of which the Hessian %.3f s; "
-                "IPOPT itself (MUMPS, line search) the rest",
-                row.solver.c_str(), row.status.c_str(), Median(evaluation),
-                100 * Median(evaluation) / total, Median(hessian_s));
-  row.breakdown = line;
-  return row;
+  options.linear_solver = row->ceres.linear_solver;
+  options.sparse_library = row->ceres.sparse_library;
+  options.preconditioner = row->ceres.preconditioner;
+  GaitProblem problem(model, options);
+  const GaitSolveResult result = problem.Solve();
+  row->wall_s.push_back(SecondsSince(start));
+  row->iterations.push_back(result.total_iterations);
+  row->stages.push_back(result.stages.size());
+  double evaluation = 0.0, linear = 0.0;
+  for (const StageReport& s : result.stages) {
+    evaluation += s.summary.jacobian_evaluation_time_in_seconds +
+                  s.summary.residual_evaluation_time_in_seconds;
+    linear += s.summary.linear_solver_time_in_seconds;
+  }
+  row->part_a_s.push_back(evaluation);
+  row->part_b_s.push_back(linear);
+  row->j1 = problem.CostJ1();
+  row->violations = problem.Violations();
+  row->ok &= result.converged;
+  row->status = row->ok ? "converged" : "NOT converged";
+  row->solution = problem.Variables();
 }
 
-// Also keeps the last repetition's solution, for the minimum check.
-Row TimeCeres(const BipedModel& model, const CeresSetting& setting, GaitVariables* solution) {
-  Row row;
-  row.solver = "Ceres, " + setting.name;
-  GaitProblemOptions options = ProblemOptions();
-  options.linear_solver = setting.linear_solver;
-  options.sparse_library = setting.sparse_library;
-  options.preconditioner = setting.preconditioner;
-  std::vector<double> iterations, stages, jacobian, linear;
-  for (int r = 0; r < FLAGS_repetitions; ++r) {
-    const auto start = Clock::now();
-    GaitProblem problem(model, options);
-    const GaitSolveResult result = problem.Solve();
-    row.wall_s.push_back(SecondsSince(start));
-    iterations.push_back(result.total_iterations);
-    stages.push_back(result.stages.size());
-    double jac = 0.0, lin = 0.0;
-    for (const StageReport& s : result.stages) {
-      jac += s.summary.jacobian_evaluation_time_in_seconds +
-             s.summary.residual_evaluation_time_in_seconds;
-      lin += s.summary.linear_solver_time_in_seconds;
-    }
-    jacobian.push_back(jac);
-    linear.push_back(lin);
-    row.j1 = problem.CostJ1();
-    row.violations = problem.Violations();
-    row.ok &= result.converged;
-    *solution = problem.Variables();
-  }
+std::string Iterations(const Row& r) {
   char text[64];
-  std::snprintf(text, sizeof(text), "%.0f (%.0f stages)", Median(iterations), Median(stages));
-  row.iterations = text;
-  row.status = row.ok ? "converged" : "NOT converged";
-  const double total = Median(row.wall_s);
+  if (r.is_ipopt) {
+    std::snprintf(text, sizeof(text), "%.0f", Median(r.iterations));
+  } else {
+    std::snprintf(text, sizeof(text), "%.0f (%.0f stages)", Median(r.iterations),
+                  Median(r.stages));
+  }
+  return text;
+}
+
+std::string Breakdown(const Row& r) {
+  const double total = Median(r.wall_s);
+  const double a = Median(r.part_a_s);
+  const double b = Median(r.part_b_s);
   char line[256];
-  std::snprintf(line, sizeof(line),
-                "%s: %s; residuals and Jacobians %.3f s (%.0f %%), linear solver %.3f s "
-                "(%.0f %%)",
-                row.solver.c_str(), row.status.c_str(), Median(jacobian),
-                100 * Median(jacobian) / total, Median(linear), 100 * Median(linear) / total);
-  row.breakdown = line;
-  return row;
+  if (r.is_ipopt) {
+    std::snprintf(line, sizeof(line),
+                  "%s: %s; our callbacks %.3f s (%.0f %%), of which the Hessian %.3f s "
+                  "(%.0f %%); IPOPT itself (MUMPS, steps) %.3f s",
+                  r.solver.c_str(), r.status.c_str(), a, 100 * a / total, b, 100 * b / total,
+                  total - a);
+  } else {
+    std::snprintf(line, sizeof(line),
+                  "%s: %s; residuals and Jacobians %.3f s (%.0f %%), linear solver %.3f s "
+                  "(%.0f %%)",
+                  r.solver.c_str(), r.status.c_str(), a, 100 * a / total, b, 100 * b / total);
+  }
+  return line;
 }
 
 void PrintTable(const std::vector<Row>& rows) {
@@ -275,7 +279,7 @@ void PrintTable(const std::vector<Row>& rows) {
                 "%.1e | %s |\n",
                 r.solver.c_str(), Median(r.wall_s),
                 *std::min_element(r.wall_s.begin(), r.wall_s.end()),
-                *std::max_element(r.wall_s.begin(), r.wall_s.end()), r.iterations.c_str(),
+                *std::max_element(r.wall_s.begin(), r.wall_s.end()), Iterations(r).c_str(),
                 r.j1, v.dynamics_nm, std::max(v.periodicity, v.final_posture),
                 v.joint_rate_radps, std::max(v.clearance_m, v.foot_below_ground_m),
                 std::max(v.q_box, v.u_box), std::abs(r.j1 - reference) / reference,
@@ -284,7 +288,7 @@ void PrintTable(const std::vector<Row>& rows) {
   std::printf("\nJ1_ref: the first row's J1.  Violations by GaitProblem::Violations(); "
               "tolerances: dynamics 1e-6 N*m, periodicity 1e-8, inequalities 1e-8.\n");
   std::printf("\nwhere the time goes (medians):\n");
-  for (const Row& r : rows) std::printf("  %s\n", r.breakdown.c_str());
+  for (const Row& r : rows) std::printf("  %s\n", Breakdown(r).c_str());
 }
 
 void ValidateFlags() {
@@ -293,6 +297,9 @@ void ValidateFlags() {
     tools::FlagError("N", "must be even and >= 4, got " + std::to_string(FLAGS_N));
   }
   if (FLAGS_lbfgs_memory < 1) tools::FlagError("lbfgs_memory", "must be >= 1");
+  if (FLAGS_ipopt_mu_strategy != "adaptive" && FLAGS_ipopt_mu_strategy != "monotone") {
+    tools::FlagError("ipopt_mu_strategy", "must be adaptive or monotone");
+  }
   if (!(FLAGS_ipopt_tol > 0)) tools::FlagError("ipopt_tol", "must be > 0");
   if (FLAGS_ipopt_max_iterations < 1) tools::FlagError("ipopt_max_iterations", "must be >= 1");
   if (!(FLAGS_ipopt_bound_relax_factor >= 0)) {
@@ -352,30 +359,43 @@ int Run() {
 
   const BipedModel model;
   std::vector<Row> rows;
-  for (size_t k = 0; k < ipopt_rows.size(); ++k) {
-    rows.push_back(TimeIpopt(model, ipopt_rows[k].first, ipopt_rows[k].second, k == 0));
+  for (const auto& [hessian, name] : ipopt_rows) {
+    Row row;
+    row.solver = "IPOPT, " + name;
+    row.is_ipopt = true;
+    row.hessian = hessian;
+    rows.push_back(row);
   }
-  std::vector<GaitVariables> ceres_solutions;
   for (const CeresSetting& s : ceres_settings) {
-    ceres_solutions.emplace_back();
-    rows.push_back(TimeCeres(model, s, &ceres_solutions.back()));
+    Row row;
+    row.solver = "Ceres, " + s.name;
+    row.ceres = s;
+    rows.push_back(row);
+  }
+  // Round robin, one cold start of every row per round: a burst of load from
+  // the machine's other users then spreads over the rows instead of landing
+  // on one.
+  for (int r = 0; r < FLAGS_repetitions; ++r) {
+    for (size_t k = 0; k < rows.size(); ++k) RunOnce(model, r == 0 && k == 0, &rows[k]);
   }
   PrintTable(rows);
 
   if (FLAGS_check_minima && !ceres_settings.empty()) {
-    std::printf("\nIPOPT (%s) started from each Ceres solution:\n",
-                ipopt_rows.empty() ? "Hessian by differenced Jets" : ipopt_rows[0].second.c_str());
     const IpoptHessian hessian =
         ipopt_rows.empty() ? IpoptHessian::kDifferencedJets : ipopt_rows[0].first;
-    for (size_t k = 0; k < ceres_settings.size(); ++k) {
+    std::printf("\nIPOPT (%s) started from each Ceres solution:\n",
+                hessian == IpoptHessian::kDifferencedJets ? "Hessian by differenced Jets"
+                                                          : "L-BFGS");
+    for (const Row& row : rows) {
+      if (row.is_ipopt) continue;
       GaitProblem problem(model, ProblemOptions());
-      problem.SetVariables(ceres_solutions[k]);
+      problem.SetVariables(row.solution);
       const double j1_ceres = problem.CostJ1();
       const IpoptGaitResult result = SolveGaitWithIpopt(model, IpoptSettings(hessian), &problem);
       const double j1 = problem.CostJ1();
       const bool same = std::abs(j1 - j1_ceres) <= kSameMinimumRelative * j1_ceres;
       std::printf("  %-36s J1 %.8f -> %.8f in %3d iterations (%s, tolerances %s): %s\n",
-                  ceres_settings[k].name.c_str(), j1_ceres, j1, result.iterations,
+                  row.ceres.name.c_str(), j1_ceres, j1, result.iterations,
                   result.status.c_str(),
                   problem.WithinTolerances(problem.Violations()) ? "met" : "NOT met",
                   same ? "a local minimum" : "NOT a local minimum (IPOPT moved on)");

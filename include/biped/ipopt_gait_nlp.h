@@ -48,6 +48,9 @@ enum class IpoptHessian {
 struct IpoptGaitSettings {
   IpoptHessian hessian = IpoptHessian::kDifferencedJets;
   int lbfgs_memory = 6;       // limited_memory_max_history (IPOPT's default)
+  // mu_strategy: "adaptive" (Nocedal-Waechter-Waltz) or IPOPT's default
+  // "monotone" (Fiacco-McCormick).
+  std::string mu_strategy = "adaptive";
   double tol = 1e-8;          // IPOPT's overall (scaled) NLP error, its default
   int max_iterations = 3000;  // max_iter
   int print_level = 0;        // IPOPT's own output on stdout, 0..12
