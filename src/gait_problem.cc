@@ -330,12 +330,15 @@ ceres::Solver::Options GaitProblem::SolverOptions() const {
   o.parameter_tolerance = 1e-10;
   o.logging_type = options_.log_iterations ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
   o.minimizer_progress_to_stdout = options_.log_iterations;
-  // Schur elimination ordering.  Group 0 holds the torques u(j): every
-  // residual block touches at most one u(j) (the cost, dynamics and friction
-  // terms of node j), so no two of them share a residual, i.e. they form an
-  // independent set and are eliminated first, each by a small dense solve.
-  // Group 1 holds the joint angles q(j) and T, coupled along the trajectory
-  // (eq. 13-14 link j-1, j, j+1; periodicity links the two ends).
+  // Elimination ordering.  Group 0 holds the torques u(j): every residual
+  // block touches at most one u(j) (the cost, dynamics and friction terms of
+  // node j), so no two of them share a residual, i.e. they form an
+  // independent set.  The Schur solvers eliminate them first, each by a small
+  // dense solve; SPARSE_NORMAL_CHOLESKY on SuiteSparse takes the groups as a
+  // constraint on CHOLMOD's fill-reducing ordering (CAMD: the u(j) first),
+  // kept because the unconstrained AMD measured no faster.  Group 1 holds the
+  // joint angles q(j) and T, coupled along the trajectory (eq. 13-14 link
+  // j-1, j, j+1; periodicity links the two ends).
   auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
   for (int j = 0; j < options_.num_intervals; ++j) {
     ordering->AddElementToGroup(const_cast<double*>(U(j)), 0);

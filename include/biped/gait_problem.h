@@ -15,7 +15,7 @@
 //        u_min <= u <= u_max, T_min <= T <= T_max      eq. 19, 23: Ceres bounds
 //
 // Solve() runs the method of multipliers: each stage is one Ceres solve
-// (Levenberg-Marquardt, SPARSE_SCHUR) warm-started from the last; between
+// (Levenberg-Marquardt, SPARSE_NORMAL_CHOLESKY) warm-started from the last; between
 // stages the multipliers are updated and the penalty weights raised where a
 // constraint family did not improve enough, until every constraint holds to
 // its tolerance.
@@ -89,7 +89,14 @@ struct GaitProblemOptions {
   double inequality_tolerance = 1e-8;     // qd box, clearance, foot height
 
   // --- Ceres ---
-  ceres::LinearSolverType linear_solver = ceres::SPARSE_SCHUR;
+  // Chosen by tools/bench_ipopt (N = 50, medians of 11 cold starts): every
+  // direct solver takes the same ~355 iterations to the same J1, so only the
+  // cost of a step differs; SPARSE_NORMAL_CHOLESKY on SuiteSparse solves in
+  // 0.273 s (linear solver 0.077 s), SPARSE_SCHUR in 0.291 s (0.099 s),
+  // DENSE_SCHUR in 0.385 s.  EIGEN_SPARSE is as fast within the noise (faster
+  // at N = 50, slower at N = 100); ITERATIVE_SCHUR stalls every stage at the
+  // iteration limit and ends at a feasible point that is not a minimum.
+  ceres::LinearSolverType linear_solver = ceres::SPARSE_NORMAL_CHOLESKY;
   ceres::SparseLinearAlgebraLibraryType sparse_library = ceres::SUITE_SPARSE;
   ceres::PreconditionerType preconditioner = ceres::JACOBI;  // ITERATIVE_SCHUR only
   int max_iterations_per_stage = 200;
