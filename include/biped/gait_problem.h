@@ -89,13 +89,14 @@ struct GaitProblemOptions {
   double inequality_tolerance = 1e-8;     // qd box, clearance, foot height
 
   // --- Ceres ---
-  // Chosen by tools/bench_ipopt (N = 50, medians of 11 cold starts): every
-  // direct solver takes the same ~355 iterations to the same J1, so only the
-  // cost of a step differs; SPARSE_NORMAL_CHOLESKY on SuiteSparse solves in
-  // 0.273 s (linear solver 0.077 s), SPARSE_SCHUR in 0.291 s (0.099 s),
-  // DENSE_SCHUR in 0.385 s.  EIGEN_SPARSE is as fast within the noise (faster
-  // at N = 50, slower at N = 100); ITERATIVE_SCHUR stalls every stage at the
-  // iteration limit and ends at a feasible point that is not a minimum.
+  // Chosen by tools/bench_ipopt (medians of 15 cold starts): the direct
+  // solvers reach the same J1 in about the same iterations, so the cost of a
+  // step decides.  N = 50: SPARSE_NORMAL_CHOLESKY on SuiteSparse 0.273 s
+  // (linear solver 0.077 s), SPARSE_SCHUR 0.291 s (0.099 s); N = 100: 0.635 s
+  // against 0.752 s.  EIGEN_SPARSE is 2 % faster at N = 50 but 9 % slower at
+  // N = 100 (its round-off takes 331 iterations instead of 288);
+  // ITERATIVE_SCHUR stalls every stage at the iteration limit and ends at a
+  // feasible point that is not a minimum.
   ceres::LinearSolverType linear_solver = ceres::SPARSE_NORMAL_CHOLESKY;
   ceres::SparseLinearAlgebraLibraryType sparse_library = ceres::SUITE_SPARSE;
   ceres::PreconditionerType preconditioner = ceres::JACOBI;  // ITERATIVE_SCHUR only
