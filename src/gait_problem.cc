@@ -21,7 +21,9 @@
 namespace biped {
 
 std::string GaitProblemOptions::Validate() const {
-  if (num_intervals < 2) return "N must be >= 2";
+  // Eq. 21 reads q(N-2), q(N-1) besides q(0), q(1): at N = 2 they coincide,
+  // which Ceres rejects (duplicate parameter blocks in one residual).
+  if (num_intervals < 4) return "N must be >= 4";
   if (num_intervals % 2 != 0) return "N must be even (the clearance node is N/2)";
   if (!(vd_mps > 0.0)) return "vd must be > 0";
   if (!(epsilon > 0.0 && epsilon < 1.0)) return "epsilon must be in (0, 1)";

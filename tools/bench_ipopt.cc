@@ -31,7 +31,7 @@
 #include "tool_common.h"
 
 DEFINE_int32(repetitions, 5, "cold-start solves to time per solver (>= 1)");
-DEFINE_int32(N, 50, "number of intervals (even, >= 4)");
+DEFINE_int32(N, 50, "number of intervals (even, >= 4; the clearance node is N/2)");
 DEFINE_string(ceres, "all",
               "Ceres settings to time, comma-separated linear_solver/sparse_library "
               "(sparse_schur/suite_sparse, sparse_schur/cx_sparse, sparse_schur/eigen_sparse, "
@@ -349,7 +349,7 @@ int Run() {
   const auto ipopt_rows = IpoptRowsFromFlag();
   const std::vector<CeresSetting> ceres_settings = CeresSettingsFromFlag();
   if (ipopt_rows.empty() && ceres_settings.empty()) {
-    tools::FlagError("ipopt_hessians", "and --ceres leave nothing to run");
+    tools::FlagError("ipopt_hessians", "is empty and --ceres=none: nothing to run");
   }
   std::printf("gait problem of Table 2, N = %d, %d cold starts per solver; %u hardware "
               "threads, load average at start %s\n",

@@ -22,7 +22,7 @@
 #include "tool_common.h"
 
 // Table 2 (the defaults are the paper's; data/paper_gait.flags lists them).
-DEFINE_int32(N, 50, "number of intervals N (even, >= 2; the clearance node is N/2)");
+DEFINE_int32(N, 50, "number of intervals N (even, >= 4; the clearance node is N/2)");
 DEFINE_double(vd, 0.5, "desired walking speed vd (m/s, > 0)");
 DEFINE_double(wu, 1e-4, "weight wu of the squared torques (>= 0)");
 DEFINE_double(wv, 1e2, "weight wv of the squared speed error (>= 0)");
@@ -100,7 +100,7 @@ GaitProblemOptions OptionsFromFlags(const BipedModel& model) {
                                                    {"rho_growth", FLAGS_rho_growth}}) {
     RequireFinite(name, value);
   }
-  if (FLAGS_N < 2) tools::FlagError("N", "must be >= 2, got " + std::to_string(FLAGS_N));
+  if (FLAGS_N < 4) tools::FlagError("N", "must be >= 4, got " + std::to_string(FLAGS_N));
   if (FLAGS_N % 2 != 0) {
     tools::FlagError("N", "must be even (the clearance node is N/2), got " +
                               std::to_string(FLAGS_N));
