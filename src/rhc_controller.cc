@@ -53,6 +53,7 @@ RhcController::RhcController(const BipedModel& model, const Gait& gait,
 
   q1_.fill(0.0);
   u0_.fill(0.0);
+  last_qdd_.fill(0.0);
   problem_ = std::make_unique<ceres::Problem>();
   problem_->AddResidualBlock(RhcIntervalResidual::Create(interval), nullptr, q1_.data(),
                              u0_.data());
@@ -76,7 +77,8 @@ RhcController::RhcController(const BipedModel& model, const Gait& gait,
   solver_options_.max_num_iterations = options_.max_iterations;
   solver_options_.logging_type = ceres::SILENT;
 
-  solver_options_.function_tolerance = 1e-8;
+  // A torque command needs no more: the next step re-solves from new data.
+  solver_options_.function_tolerance = 1e-6;
   solver_options_.parameter_tolerance = 1e-10;
   solver_options_.gradient_tolerance = 1e-12;
 }
@@ -95,11 +97,12 @@ Vec5<double> RhcController::Compute(const ControllerInput& in) {
     constants_.reference[i] = ref.q(i);
     constants_.reference[kNumJoints + i] = ref.qd(i);
   }
-  // Warm start: q(1) one constant-velocity step ahead (the previous q(1) is
-  // where the robot is now); u(0) the previous torque, within its box.
+  // Warm start from the last solution: its acceleration and torque, from the
+  // new state, q(1) = q + Tc qd + Tc^2 qdd / 2 (the stencil's prediction).
   const TorqueBounds& tb = options_.torque_bounds;
+  const double tc = options_.horizon_s;
   for (int i = 0; i < kNumJoints; ++i) {
-    q1_[i] = in.q(i) + options_.horizon_s * in.qd(i);
+    q1_[i] = in.q(i) + tc * in.qd(i) + 0.5 * tc * tc * last_qdd_[i];
     u0_[i] = std::clamp(u0_[i], tb.u_min(i), tb.u_max(i));
   }
   ceres::Solve(solver_options_, problem_.get(), &summary_);
@@ -109,6 +112,9 @@ Vec5<double> RhcController::Compute(const ControllerInput& in) {
   if (!summary_.IsSolutionUsable()) ++failed_solves_;
 
   const Vec5<double> u(u0_.data());
+  for (int i = 0; i < kNumJoints; ++i) {
+    last_qdd_[i] = 2.0 * (q1_[i] - in.q(i) - tc * in.qd(i)) / (tc * tc);
+  }
   // The dynamics defect of eq. 18 at the solution.
   double ghost[kNumJoints], defect[kNumJoints];
   for (int i = 0; i < kNumJoints; ++i) {
@@ -117,6 +123,11 @@ Vec5<double> RhcController::Compute(const ControllerInput& in) {
   DynamicsResidual(&model_, 1, dynamics_penalty_.get())
       .Constraint(ghost, constants_.q0, q1_.data(), u0_.data(), &options_.horizon_s, defect);
   last_defect_ = Vec5<double>(defect).cwiseAbs().maxCoeff();
+  // The method of multipliers, one update per control step: consecutive
+  // problems differ little, so the shift lambda / rho converges as the robot
+  // walks and the defect vanishes without a large rho (which would leave the
+  // torque to round-off: see RhcOptions::dynamics_rho).
+  dynamics_penalty_->UpdateMultipliers(defect);
   max_defect_ = std::max(max_defect_, last_defect_);
   return u;
 }

@@ -59,9 +59,14 @@ struct RhcOptions {
   TorqueBounds torque_bounds = TorqueBounds::Control();
   StateBounds state_bounds;
   // Penalty weights of the dynamics defect (N*m) and of the state boxes.
-  // The dynamics must outweigh the scaled endpoint, or the solution breaks
-  // eq. 18 to reach the reference (measured: defects of 50 N*m at 1e6).
-  double dynamics_rho = 1e8;
+  // The dynamics defect is an augmented-Lagrangian penalty whose multipliers
+  // carry over from step to step (one update per solve).  A pure penalty
+  // would need rho ~1e8 to keep eq. 18, and then the dynamics rows outweigh
+  // the endpoint and torque rows by ~1e13: the torque is decided by
+  // round-off, and the closed loop's outcome changed with the solver's
+  // tolerance and warm start (measured).  With rho = 1e4 and the multipliers
+  // it does not, and the defect still vanishes while walking.
+  double dynamics_rho = 1e4;
   double bounds_rho = 1e4;
   int max_iterations = 20;
 
@@ -98,6 +103,7 @@ class RhcController : public Controller {
   const DynamicsResidual* dynamics_ = nullptr;  // owned by the problem
   std::array<double, kNumJoints> q1_;
   std::array<double, kNumJoints> u0_;
+  std::array<double, kNumJoints> last_qdd_;  // of the last solution (warm start)
   std::unique_ptr<ceres::Problem> problem_;
   ceres::Solver::Options solver_options_;
   ceres::Solver::Summary summary_;

@@ -1,0 +1,96 @@
+// The receding horizon controller in the closed loop of the hybrid simulator
+// (the paper's §4 with the stance foot pinned, as its model has it), on the
+// gait with a 5 mm landing clearance (data/gait_vd0.5_landing5mm.csv).
+#include <string>
+
+#include "biped/gait.h"
+#include "biped/rhc_controller.h"
+#include "biped/simulator.h"
+#include "gtest/gtest.h"
+
+namespace biped {
+namespace {
+
+class RhcClosedLoopTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string error;
+    ASSERT_TRUE(ReadGaitFile(std::string(BIPED_SOURCE_DIR) + "/data/gait_vd0.5_landing5mm.csv",
+                             &gait_, &error))
+        << error;
+    options_.fall.contact = ContactModel::kPinned;
+    start_.state = {gait_.nodes.front().q, gait_.nodes.front().qd};
+  }
+
+  SimulationResult Run(const RhcOptions& rhc_options) {
+    RhcController rhc(model_, gait_, rhc_options);
+    const RobotState reference{gait_.nodes.front().q, gait_.nodes.front().qd};
+    SimulationResult result = Simulate(options_, start_, reference, &rhc);
+    max_defect_ = rhc.max_dynamics_defect();
+    return result;
+  }
+
+  const BipedModel model_;
+  Gait gait_;
+  SimulationOptions options_;
+  InitialState start_;
+  double max_defect_ = 0.0;
+};
+
+// E0: no push, perfect model: the loop settles on an orbit near the gait.
+TEST_F(RhcClosedLoopTest, WalksOnAnOrbitNearTheGait) {
+  const SimulationResult r = Run(RhcOptions());
+  ASSERT_FALSE(r.fell) << FallReasonName(r.fall_reason) << " at " << r.fall_time_s << ": "
+                       << r.fall_detail;
+  ASSERT_GE(r.impacts.size(), 6u);
+  // Near the gait (a distance in rad and rad/s; the RHC's own cost differs
+  // from the gait's, so not on it), and not drifting away.
+  for (size_t k = 1; k < r.impacts.size(); ++k) {
+    EXPECT_LT(r.impacts[k].poincare_error, 1.0) << "impact " << k;
+  }
+  EXPECT_NEAR(r.mean_speed_last_2s, 0.5, 0.05);
+  EXPECT_LT(max_defect_, 1e-6);  // the penalty keeps eq. 18
+}
+
+// A 10 N*s push at 2.21 s: survived, and back near E0's orbit.  (On the
+// perfect model our RHC's limit is 12-14 N*s, below the paper's 40; README.)
+TEST_F(RhcClosedLoopTest, RecoversFromATenNewtonSecondPush) {
+  options_.impulse_ns = 10.0;
+  const SimulationResult r = Run(RhcOptions());
+  ASSERT_FALSE(r.fell) << FallReasonName(r.fall_reason) << " at " << r.fall_time_s;
+  ASSERT_GE(r.impacts.size(), 5u);
+  EXPECT_LT(r.impacts.back().poincare_error, 1.0);
+  EXPECT_NEAR(r.mean_speed_last_2s, 0.5, 0.05);
+}
+
+// E2: the paper's 40 N*s push with the torso 50 % heavier than the model.
+TEST_F(RhcClosedLoopTest, SurvivesThePushWithTheHeavyTorso) {
+  options_.impulse_ns = 40.0;
+  options_.torso_mass_scale = 1.5;
+  const SimulationResult r = Run(RhcOptions());
+  ASSERT_FALSE(r.fell) << FallReasonName(r.fall_reason) << " at " << r.fall_time_s;
+  EXPECT_GE(r.impacts.size(), 6u);
+  EXPECT_NEAR(r.mean_speed_last_2s, 0.5, 0.05);
+}
+
+// E3: from rest (q = 0, qd = 0) it starts walking.
+TEST_F(RhcClosedLoopTest, StartsWalkingFromRest) {
+  start_.state = RobotState();
+  const SimulationResult r = Run(RhcOptions());
+  ASSERT_FALSE(r.fell) << FallReasonName(r.fall_reason) << " at " << r.fall_time_s;
+  EXPECT_GE(r.impacts.size(), 5u);
+  EXPECT_LT(r.impacts.back().poincare_error, 1.0);
+  EXPECT_NEAR(r.mean_speed_last_2s, 0.5, 0.05);
+}
+
+// The paper's literal endpoint weights fall without any push, within two
+// steps (the evidence for the working setting; README).
+TEST_F(RhcClosedLoopTest, PaperLiteralEndpointFallsWithoutAPush) {
+  const SimulationResult r = Run(RhcOptions::PaperLiteral());
+  EXPECT_TRUE(r.fell);
+  EXPECT_LT(r.fall_time_s, 2.0);
+  EXPECT_LE(r.impacts.size(), 1u);
+}
+
+}  // namespace
+}  // namespace biped
