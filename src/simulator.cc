@@ -140,6 +140,9 @@ class Run {
   // fall (an impact the contact model cannot produce).
   bool ApplyImpact();
   // The row's positions, velocities and pitch at the current state.
+  // The row of the current state: time, labels, q, qd, u, kinematics and
+  // (if forces_valid: the acceleration is finite) the ground reaction.
+  void FillStateRow(bool forces_valid, TimeSeriesRow* row) const;
   void FillKinematics(TimeSeriesRow* row) const;
   // Ends the current row's interval at t: its fx_ext is the mean force.
   void CloseRowInterval(double t);
@@ -207,21 +210,7 @@ bool Run::CallController() {
   if (finite) a_ = Acceleration(x_);
 
   TimeSeriesRow row;
-  row.t = t_;
-  row.left_leg_in_stance = left_leg_in_stance_;
-  row.steps = result_.steps;
-  row.q = x_.q;
-  row.qd = x_.qd;
-  row.u = u_;
-  FillKinematics(&row);
-  if (finite) {
-    const Vec2<double> f1 = model_.GroundReaction(x_.q, x_.qd, a_, force_);
-    row.f1h = f1(0);
-    row.f1v = f1(1);
-    row.xcop = -u_(0) / f1(1);
-  } else {
-    row.f1h = row.f1v = row.xcop = std::numeric_limits<double>::quiet_NaN();
-  }
+  FillStateRow(finite, &row);
   result_.rows.push_back(row);
   row_start_s_ = t_;
   row_impulse_ns_ = 0.0;
@@ -232,6 +221,24 @@ bool Run::CallController() {
     return false;
   }
   return true;
+}
+
+void Run::FillStateRow(bool forces_valid, TimeSeriesRow* row) const {
+  row->t = t_;
+  row->left_leg_in_stance = left_leg_in_stance_;
+  row->steps = result_.steps;
+  row->q = x_.q;
+  row->qd = x_.qd;
+  row->u = u_;
+  FillKinematics(row);
+  if (forces_valid) {
+    const Vec2<double> f1 = model_.GroundReaction(x_.q, x_.qd, a_, force_);
+    row->f1h = f1(0);
+    row->f1v = f1(1);
+    row->xcop = -u_(0) / f1(1);
+  } else {
+    row->f1h = row->f1v = row->xcop = std::numeric_limits<double>::quiet_NaN();
+  }
 }
 
 void Run::FillKinematics(TimeSeriesRow* row) const {
@@ -510,17 +517,7 @@ SimulationResult Run::Execute(const InitialState& start) {
   if (result_.rows.empty() || result_.rows.back().t != t_) {
     CloseRowInterval(t_);
     TimeSeriesRow row = result_.rows.empty() ? TimeSeriesRow() : result_.rows.back();
-    row.t = t_;
-    row.left_leg_in_stance = left_leg_in_stance_;
-    row.steps = result_.steps;
-    row.q = x_.q;
-    row.qd = x_.qd;
-    row.u = u_;
-    FillKinematics(&row);
-    const Vec2<double> f1 = model_.GroundReaction(x_.q, x_.qd, a_, force_);
-    row.f1h = f1(0);
-    row.f1v = f1(1);
-    row.xcop = -u_(0) / f1(1);
+    FillStateRow(/*forces_valid=*/true, &row);
     result_.rows.push_back(row);
   }
   result_.duration_s = t_;

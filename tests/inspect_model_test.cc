@@ -1,6 +1,7 @@
 // inspect_model's command-line contract (CONVENTIONS.md).
 #include <cctype>
 #include <cmath>
+#include <ostream>
 #include <string>
 
 #include "biped/model.h"
@@ -55,6 +56,8 @@ struct BadInput {
   const char* args;
   const char* flag;  // the message must name it
 };
+void PrintTo(const BadInput& c, std::ostream* os) { *os << c.args; }
+
 
 class InspectModelBadInputTest : public ::testing::TestWithParam<BadInput> {};
 
@@ -79,11 +82,7 @@ INSTANTIATE_TEST_SUITE_P(
                       BadInput{"--fx_hip=inf", "--fx_hip"},
                       BadInput{"--no_such_flag=1", "no_such_flag"}),
     [](const ::testing::TestParamInfo<BadInput>& info) {
-      std::string name;
-      for (const char* c = info.param.flag; *c; ++c) {
-        if (std::isalnum(static_cast<unsigned char>(*c))) name += *c;
-      }
-      return name + "_" + std::to_string(info.index);
+      return testing::FlagCaseName(info.param.flag, info.index);
     });
 
 }  // namespace

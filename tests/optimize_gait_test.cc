@@ -1,6 +1,7 @@
 // optimize_gait's command-line contract.
 #include <cctype>
 #include <cstdio>
+#include <ostream>
 #include <string>
 
 #include "biped/gait.h"
@@ -43,6 +44,8 @@ struct BadFlag {
   const char* args;
   const char* names;
 };
+void PrintTo(const BadFlag& c, std::ostream* os) { *os << c.args; }
+
 
 class OptimizeGaitBadFlagTest : public ::testing::TestWithParam<BadFlag> {};
 
@@ -71,11 +74,7 @@ INSTANTIATE_TEST_SUITE_P(
                       BadFlag{"--linear_solver=magic", "--linear_solver"},
                       BadFlag{"--N=abc", "N"}),
     [](const ::testing::TestParamInfo<BadFlag>& info) {
-      std::string name;
-      for (const char* c = info.param.args; *c && *c != '='; ++c) {
-        if (std::isalnum(static_cast<unsigned char>(*c))) name += *c;
-      }
-      return name + "_" + std::to_string(info.index);
+      return testing::FlagCaseName(info.param.args, info.index);
     });
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -49,6 +50,16 @@ inline ToolResult RunTool(const std::string& tool, const std::string& args) {
   std::remove(out.c_str());
   std::remove(err.c_str());
   return r;
+}
+
+// A gtest parameter name from a flag string: its letters and digits up to
+// the first '=', then the case's index ("--q=1,2" -> "q_3").
+inline std::string FlagCaseName(const char* text, size_t index) {
+  std::string name;
+  for (const char* c = text; *c && *c != '='; ++c) {
+    if (std::isalnum(static_cast<unsigned char>(*c))) name += *c;
+  }
+  return name + "_" + std::to_string(index);
 }
 
 inline int CountLines(const std::string& s) {
