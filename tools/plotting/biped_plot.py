@@ -1,19 +1,37 @@
-"""Shared helpers of the plotting scripts: readers for the project's CSV files
-and the stick-figure kinematics of the 5-link biped.
+"""Shared helpers of the plotting and report scripts: readers for the
+project's CSV and JSON files, atomic writes, and the stick-figure kinematics
+of the 5-link biped.
 
 The kinematics mirror include/biped/model.h (CONVENTIONS.md): q are relative
 joint angles, theta_k = q1 + ... + qk from the upward vertical, positive
 clockwise; the stance leg and torso point up the chain, the swing leg down.
-tests/plotting_test checks them against inspect_model.
+tests/report_test.py checks them against inspect_model.
 """
 import csv
+import json
 import math
+import os
 import sys
 
 # Table 1 link lengths (m).
 CALF_M = 0.38
 THIGH_M = 0.39
 TORSO_M = 0.80
+
+JOINTS = range(1, 6)
+# The simulation time series' columns the figures read (CONVENTIONS.md and
+# include/biped/simulation_output.h).
+SIMULATION_COLUMNS = (["t", "stance"] + [f"{s}{i}" for s in ("q", "qd", "u") for i in JOINTS]
+                      + ["hip_x", "hip_x_rel", "hip_vx", "xcop", "fx_ext", "pitch",
+                         "pitch_rate", "stance_foot_x", "f1v"])
+GAIT_COLUMNS = ["t"] + [f"{s}{i}" for s in ("q", "qd", "qdd", "u") for i in JOINTS]
+
+LEFT_LEG_COLOR = (0.1, 0.25, 0.75)
+RIGHT_LEG_COLOR = (0.8, 0.2, 0.1)
+TORSO_COLOR = (0.15, 0.15, 0.15)
+# Rows of a time series at t = k * period are found within this tolerance (s);
+# the simulator computes its grid as k times the control period.
+GRID_TIME_TOLERANCE_S = 1e-9
 
 
 class InputError(Exception):
@@ -85,6 +103,42 @@ def joint_positions(q, origin=(0.0, 0.0)):
             "swing_knee": swing_knee, "swing_foot": foot}
 
 
+def relative_from_absolute(theta):
+    """q from absolute link angles: q1 = theta1, qk = theta_k - theta_(k-1)."""
+    return [theta[0]] + [theta[k] - theta[k - 1] for k in range(1, len(theta))]
+
+
+def draw_robot(ax, q, origin, left_leg_in_stance, alpha=1.0, lw=1.0):
+    """Draws one posture in the world frame, each leg in its own colour (the
+    left leg is the stance leg when left_leg_in_stance), the torso in grey."""
+    p = joint_positions(q, origin)
+    stance_color, swing_color = ((LEFT_LEG_COLOR, RIGHT_LEG_COLOR) if left_leg_in_stance
+                                 else (RIGHT_LEG_COLOR, LEFT_LEG_COLOR))
+    chains = (([p["ankle"], p["knee"], p["hip"]], stance_color),
+              ([p["hip"], p["swing_knee"], p["swing_foot"]], swing_color),
+              ([p["hip"], p["top"]], TORSO_COLOR))
+    for chain, color in chains:
+        ax.plot([c[0] for c in chain], [c[1] for c in chain], "-", color=color, alpha=alpha,
+                lw=lw)
+    return p
+
+
+def rows_at_period(t, period_s):
+    """Indices of the first row at each t = k * period_s (k = 0, 1, ...) up to
+    the last row; where no row lies on the grid, the last row before it."""
+    indices = []
+    k = 0
+    row = 0
+    while k * period_s <= t[-1] + GRID_TIME_TOLERANCE_S:
+        target = k * period_s
+        while row + 1 < len(t) and t[row + 1] <= target + GRID_TIME_TOLERANCE_S and \
+                t[row] < target - GRID_TIME_TOLERANCE_S:
+            row += 1
+        indices.append(row)
+        k += 1
+    return indices
+
+
 def draw_stick(ax, q, origin=(0.0, 0.0), color="k", alpha=1.0, lw=1.0):
     """Draws one posture: stance leg, torso and swing leg."""
     p = joint_positions(q, origin)
@@ -112,6 +166,45 @@ def interpolate(ts, values, t):
             hi = mid
     s = (t - ts[lo]) / (ts[hi] - ts[lo])
     return values[lo] + s * (values[hi] - values[lo])
+
+
+def read_json(path):
+    """Reads one JSON document; a missing or malformed file is an InputError
+    that names it."""
+    try:
+        with open(path) as f:
+            text = f.read()
+    except OSError as e:
+        raise InputError(f"{path}: cannot read: {e.strerror}")
+    try:
+        return json.loads(text)
+    except ValueError as e:
+        raise InputError(f"{path}: not valid JSON: {e}")
+
+
+def write_text_atomically(path, text):
+    """Writes text to path through a temporary file in the same folder and a
+    rename, so that a reader never sees a half-written file."""
+    tmp = f"{path}.tmp.{os.getpid()}"
+    try:
+        with open(tmp, "w") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
+def save_figure_atomically(fig, path, dpi):
+    """Saves a matplotlib figure (format from path's extension) atomically."""
+    root, extension = os.path.splitext(path)
+    tmp = f"{root}.tmp.{os.getpid()}{extension}"
+    try:
+        fig.savefig(tmp, dpi=dpi)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
 
 
 def fail(error):
