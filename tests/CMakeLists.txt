@@ -29,3 +29,11 @@ biped_add_test(pd_controller_test)
 biped_add_test(simulate_tool_test)
 add_dependencies(simulate_tool_test simulate)
 add_dependencies(inspect_model_test inspect_model)
+
+# The reproduction report's scripts (tools/make_report.py on small inputs, the
+# experiments' limit search, the plots' kinematics against inspect_model), under
+# Debian's interpreter as the scripts' shebangs.
+add_test(NAME report_test
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report_test.py
+          --inspect_model=$<TARGET_FILE:inspect_model>)
+set_tests_properties(report_test PROPERTIES TIMEOUT 60)

@@ -1,0 +1,384 @@
+#!/usr/bin/python3
+"""Draws every figure of the reproduction report from the tools' output
+(report/results.json, the runs' CSVs and the regenerated gaits), each its own
+file, and writes a manifest (figures.json: file, caption) that
+tools/make_report.py links.
+
+  /usr/bin/python3 tools/plot_report.py --results=report/results.json \\
+      --runs_dir=build/reproduction/runs --out_dir=report/figures
+
+Figures (the paper's numbers): Fig. 3 for the literal and the landing-clearance
+gait; for E1, E2, E3 (RHC, pinned foot) the stick diagram every 50 ms with the
+left thigh's phase portrait (Figs. 4, 6, 8) and the hip position relative to
+the stance ankle, the hip velocity and xcop versus time (Figs. 5, 7); the RHC's
+and the PD's torques at 17 N*s; an animated GIF of E1.  Falls are marked.
+"""
+import argparse
+import concurrent.futures
+import json
+import math
+import os
+import sys
+import time
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "plotting"))
+import biped_plot  # noqa: E402
+import plot_gait  # noqa: E402
+
+import matplotlib  # noqa: E402
+matplotlib.use("Agg")
+import matplotlib.animation as animation  # noqa: E402
+import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.collections import LineCollection  # noqa: E402
+
+FRAME_S = 0.05            # the paper's stick diagrams: a posture every 50 ms
+XCOP_REGION_M = 0.1       # §4.1: xcop stays inside [-0.1, 0.1]
+XCOP_AXIS_LIMIT_M = 0.5   # xcop axes are clipped here (f1v -> 0 sends xcop far)
+DPI = 110
+GIF_DPI = 80
+GIF_VIEW_HALF_WIDTH_M = 1.0  # the animation follows the hip
+GIF_HOLD_FRAMES = 10         # frames the last posture is held at the end
+PUSH_COLOR = "red"
+FALL_COLOR = "black"
+
+# The figures: (file, kind, run names, paper figure, title).
+FIGURE_SPECS = [
+    ("fig3_gait_literal.png", "gait", ["literal"], "Fig. 3",
+     "The paper's literal optimal gait"),
+    ("fig3_gait_landing5mm.png", "gait", ["landing"], "Fig. 3",
+     "The landing-clearance gait (the closed-loop experiments' reference)"),
+    ("e1_stick_phase.png", "stick_phase", ["rhc_E1_pinned"], "Fig. 4",
+     "E1: RHC, 40 N·s push, perfect model"),
+    ("e1_hip_xcop.png", "hip_xcop", ["rhc_E1_pinned"], "Fig. 5",
+     "E1: RHC, 40 N·s push, perfect model"),
+    ("e2_stick_phase.png", "stick_phase", ["rhc_E2_pinned"], "Fig. 6",
+     "E2: RHC, 40 N·s push, torso mass and inertia x1.5"),
+    ("e2_hip_xcop.png", "hip_xcop", ["rhc_E2_pinned"], "Fig. 7",
+     "E2: RHC, 40 N·s push, torso mass and inertia x1.5"),
+    ("e3_stick_phase.png", "stick_phase", ["rhc_E3_pinned"], "Fig. 8",
+     "E3: RHC, start at rest (q = 0, q̇ = 0)"),
+    ("e3_hip_xcop.png", "hip_xcop", ["rhc_E3_pinned"], "(none)",
+     "E3: RHC, start at rest (q = 0, q̇ = 0)"),
+    ("e4_torques_17ns.png", "torques", ["rhc_impulse17_pinned", "pd_impulse17_pinned"],
+     "§4.4", "E4: RHC and PD torques, 17 N·s push"),
+    ("e1_animation.gif", "animation", ["rhc_E1_pinned"], "Fig. 4",
+     "E1 animated: RHC, 40 N·s push, perfect model"),
+]
+
+
+class Run:
+    """One simulation: its results.json entry and its time series."""
+
+    def __init__(self, name, entry, runs_dir):
+        self.name = name
+        self.summary = entry["summary"]
+        self.flags = entry["flags"]
+        _, self.col = biped_plot.read_table(os.path.join(runs_dir, name + ".csv"),
+                                            biped_plot.SIMULATION_COLUMNS)
+
+    @property
+    def push(self):
+        """(start, end) of the push in s, or None."""
+        options = self.summary["options"]
+        if not options["impulse_ns"]:
+            return None
+        return options["impulse_time_s"], options["impulse_time_s"] + options[
+            "impulse_duration_s"]
+
+    def fall_text(self):
+        s = self.summary
+        return f"fell: {s['fall_reason']} at {s['fall_time']:.3f} s" if s["fell"] else \
+            f"walked {s['duration']:g} s"
+
+    def flags_text(self):
+        return " ".join(f"--{k}={v}" for k, v in self.flags.items())
+
+
+def mark_time_events(ax, run, label=True):
+    """Red line at the push (the paper's), dashed black line at a fall."""
+    if run.push:
+        ax.axvline(run.push[0], color=PUSH_COLOR, lw=1.0, label="push" if label else None)
+    if run.summary["fell"]:
+        ax.axvline(run.summary["fall_time"], color=FALL_COLOR, ls="--", lw=1.0,
+                   label=run.fall_text() if label else None)
+
+
+def draw_world_sticks(ax, run):
+    col = run.col
+    rows = biped_plot.rows_at_period(col["t"], FRAME_S)
+    for r in rows:
+        q = [col[f"q{i}"][r] for i in biped_plot.JOINTS]
+        biped_plot.draw_robot(ax, q, (col["stance_foot_x"][r], 0.0), col["stance"][r] == "L",
+                              alpha=0.55, lw=0.8)
+    last = len(col["t"]) - 1
+    if run.summary["fell"]:
+        q = [col[f"q{i}"][last] for i in biped_plot.JOINTS]
+        p = biped_plot.draw_robot(ax, q, (col["stance_foot_x"][last], 0.0),
+                                  col["stance"][last] == "L", lw=2.5)
+        ax.annotate(run.fall_text(), p["top"], xytext=(10, 10), textcoords="offset points",
+                    color=FALL_COLOR, fontsize=9, weight="bold")
+    if run.push:
+        r = next(i for i, t in enumerate(col["t"]) if t >= run.push[0])
+        hip = (col["hip_x"][r], biped_plot.joint_positions(
+            [col[f"q{i}"][r] for i in biped_plot.JOINTS])["hip"][1])
+        ax.annotate("push", hip, xytext=(hip[0] - 0.35, hip[1]), color=PUSH_COLOR,
+                    arrowprops=dict(arrowstyle="->", color=PUSH_COLOR, lw=1.5), va="center")
+    ax.axhline(0.0, color="0.4", lw=0.8)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+
+
+def gait_pitch_cycle(gait_path):
+    """The left thigh's pitch over one left-stance and one left-swing step of
+    the gait (eq. 33): (pitch list, rate list)."""
+    _, g = biped_plot.read_table(gait_path, biped_plot.GAIT_COLUMNS)
+    n = len(g["t"])
+    stance = [(g["q1"][j] + g["q2"][j], g["qd1"][j] + g["qd2"][j]) for j in range(n)]
+    swing = [(sum(g[f"q{i}"][j] for i in range(1, 5)), sum(g[f"qd{i}"][j] for i in range(1, 5)))
+             for j in range(n)]
+    both = stance + swing
+    return [p for p, _ in both], [r for _, r in both]
+
+
+def draw_phase(ax, run, gait_path):
+    pitch, rate = run.col["pitch"], run.col["pitch_rate"]
+    t = run.col["t"]
+    points = list(zip(pitch, rate))
+    segments = [[points[k], points[k + 1]] for k in range(len(points) - 1)]
+    lines = LineCollection(segments, cmap="viridis", lw=1.0)
+    lines.set_array(t[:-1])
+    ax.add_collection(lines)
+    plt.colorbar(lines, ax=ax, label="t (s)")
+    ref_pitch, ref_rate = gait_pitch_cycle(gait_path)
+    ax.plot(ref_pitch, ref_rate, ls="--", color="0.5", lw=1.0, label="gait (one stride)")
+    ax.plot(pitch[0], rate[0], "o", color="green", label="start")
+    if run.push:
+        r = next(i for i, tt in enumerate(t) if tt >= run.push[0])
+        ax.plot(pitch[r], rate[r], "o", color=PUSH_COLOR, label="push")
+    if run.summary["fell"]:
+        ax.plot(pitch[-1], rate[-1], "x", color=FALL_COLOR, ms=10, mew=2, label=run.fall_text())
+    finite = [(p, r) for p, r in points if math.isfinite(p) and math.isfinite(r)]
+    ax.set_xlim(min(p for p, _ in finite) - 0.05, max(p for p, _ in finite) + 0.05)
+    ax.set_ylim(min(r for _, r in finite) - 0.2, max(r for _, r in finite) + 0.2)
+    ax.set_xlabel("left thigh pitch θ (rad)")
+    ax.set_ylabel("pitch rate θ̇ (rad/s)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="best")
+
+
+def figure_stick_phase(run, gait_path, title, png):
+    fig, (ax_stick, ax_phase) = plt.subplots(2, 1, figsize=(15, 9),
+                                             gridspec_kw={"height_ratios": [1, 1.4]})
+    draw_world_sticks(ax_stick, run)
+    ax_stick.set_title(f"a) stick diagram, a posture every {1000 * FRAME_S:.0f} ms "
+                       "(blue: left leg, red: right leg)")
+    draw_phase(ax_phase, run, gait_path)
+    ax_phase.set_title("b) phase portrait of the left thigh's pitch (eq. 33)")
+    fig.suptitle(f"{title} — {run.name}: {run.fall_text()}", fontsize=11)
+    fig.tight_layout()
+    biped_plot.save_figure_atomically(fig, png, DPI)
+    plt.close(fig)
+
+
+def clip_axis(ax, values, limit):
+    """Limits a y axis to +-limit when the values go beyond it; says so."""
+    finite = [abs(v) for v in values if math.isfinite(v)]
+    extreme = max(finite) if finite else 0.0
+    if extreme > limit:
+        ax.set_ylim(-limit, limit)
+        ax.text(0.01, 0.95, f"axis clipped at ±{limit:g}; max |value| = {extreme:.3g}",
+                transform=ax.transAxes, fontsize=8, va="top")
+
+
+def pulled_spans(t, f1v):
+    """[start, end) time spans of the rows where f1v <= 0: the pinned foot is
+    pulled down and xcop = -u1 / f1v means nothing there."""
+    spans, start = [], None
+    for k in range(len(t)):
+        pulled = not f1v[k] > 0
+        if pulled and start is None:
+            start = t[k]
+        if not pulled and start is not None:
+            spans.append((start, t[k]))
+            start = None
+    if start is not None:
+        spans.append((start, t[-1]))
+    return spans
+
+
+def figure_hip_xcop(run, title, png):
+    col = run.col
+    fig, axes = plt.subplots(3, 1, figsize=(10, 8), sharex=True)
+    xcop = [x if f > 0 else math.nan for x, f in zip(col["xcop"], col["f1v"])]
+    panels = [(col["hip_x_rel"], "a) hip x relative to the stance ankle (m)"),
+              (col["hip_vx"], "b) hip ẋ (m/s)"),
+              (xcop, "c) xcop relative to the stance ankle (m), where f1v > 0")]
+    for ax, (values, label) in zip(axes, panels):
+        ax.plot(col["t"], values, lw=1.0)
+        ax.set_ylabel(label.split(") ")[1].split(",")[0], fontsize=9)
+        ax.set_title(label, fontsize=10, loc="left")
+        ax.grid(alpha=0.3)
+        mark_time_events(ax, run, label=ax is axes[0])
+    for bound in (-XCOP_REGION_M, XCOP_REGION_M):
+        axes[2].axhline(bound, color="0.3", ls=":", lw=1.0)
+    for k, (start, end) in enumerate(pulled_spans(col["t"], col["f1v"])):
+        axes[2].axvspan(start, end, color="0.8",
+                        label="f1v ≤ 0: the pinned foot is pulled" if k == 0 else None)
+    clip_axis(axes[2], xcop, XCOP_AXIS_LIMIT_M)
+    for ax in (axes[0], axes[2]):
+        if ax.get_legend_handles_labels()[1]:
+            ax.legend(fontsize=8, loc="lower right")
+    axes[2].set_xlabel("t (s)")
+    fig.suptitle(f"{title} — {run.name}: {run.fall_text()}; "
+                 f"max |xcop| = {run.summary['max_abs_xcop']:.3g} m", fontsize=11)
+    fig.tight_layout()
+    biped_plot.save_figure_atomically(fig, png, DPI)
+    plt.close(fig)
+
+
+def figure_torques(runs, title, png):
+    fig, axes = plt.subplots(5, 1, figsize=(10, 11), sharex=True)
+    colors = ("tab:blue", "tab:orange")
+    for run, color in zip(runs, colors):
+        label = (f"{run.summary['controller']}: ∫uᵀu = {run.summary['sum_sq_torque']:.0f}, "
+                 f"{run.fall_text()}")
+        for i, ax in zip(biped_plot.JOINTS, axes):
+            ax.plot(run.col["t"], run.col[f"u{i}"], color=color, lw=0.9,
+                    label=label if i == 1 else None)
+            if run.summary["fell"]:
+                ax.axvline(run.summary["fall_time"], color=color, ls="--", lw=1.0)
+    for i, ax in zip(biped_plot.JOINTS, axes):
+        ax.set_ylabel(f"u{i} (N·m)")
+        ax.grid(alpha=0.3)
+        if runs[0].push:
+            ax.axvline(runs[0].push[0], color=PUSH_COLOR, lw=1.0)
+    axes[0].legend(fontsize=8, loc="upper right")
+    axes[-1].set_xlabel("t (s)")
+    fig.suptitle(f"{title} (red: push; dashed: a fall)", fontsize=11)
+    fig.tight_layout()
+    biped_plot.save_figure_atomically(fig, png, DPI)
+    plt.close(fig)
+
+
+def figure_animation(run, title, png):
+    col = run.col
+    rows = biped_plot.rows_at_period(col["t"], FRAME_S)
+    frames = rows + [rows[-1]] * GIF_HOLD_FRAMES
+    if run.summary["fell"]:
+        frames = rows + [len(col["t"]) - 1] * GIF_HOLD_FRAMES
+    fig, ax = plt.subplots(figsize=(6, 4))
+
+    def draw(r):
+        ax.clear()
+        q = [col[f"q{i}"][r] for i in biped_plot.JOINTS]
+        biped_plot.draw_robot(ax, q, (col["stance_foot_x"][r], 0.0), col["stance"][r] == "L",
+                              lw=2.5)
+        hip_x = col["hip_x"][r]
+        ax.axhline(0.0, color="0.4", lw=1.0)
+        ax.set_xlim(hip_x - GIF_VIEW_HALF_WIDTH_M, hip_x + GIF_VIEW_HALF_WIDTH_M)
+        ax.set_ylim(-0.05, 1.65)
+        ax.set_aspect("equal")
+        status = f"t = {col['t'][r]:.2f} s"
+        if run.push and run.push[0] <= col["t"][r] < run.push[1] + FRAME_S:
+            status += "  PUSH"
+            ax.annotate("", (hip_x, 0.75), xytext=(hip_x - 0.4, 0.75),
+                        arrowprops=dict(arrowstyle="->", color=PUSH_COLOR, lw=2))
+        if run.summary["fell"] and r == len(col["t"]) - 1:
+            status += f"  {run.fall_text()}"
+        ax.set_title(f"{title}\n{status}", fontsize=9)
+
+    movie = animation.FuncAnimation(fig, draw, frames=frames)
+    root, extension = os.path.splitext(png)
+    tmp = f"{root}.tmp.{os.getpid()}{extension}"
+    try:
+        movie.save(tmp, writer=animation.PillowWriter(fps=round(1.0 / FRAME_S)), dpi=GIF_DPI)
+        os.replace(tmp, png)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+    plt.close(fig)
+
+
+def lowest_interior_swing_foot(gait_path):
+    """(height m, node) of the swing foot's lowest interior node (1..N-1)."""
+    _, g = biped_plot.read_table(gait_path, biped_plot.GAIT_COLUMNS)
+    heights = [biped_plot.joint_positions([g[f"q{i}"][j] for i in biped_plot.JOINTS])[
+        "swing_foot"][1] for j in range(len(g["t"]))]
+    node = min(range(1, len(heights) - 1), key=lambda j: heights[j])
+    return heights[node], node
+
+
+def draw_one(spec, results, runs_dir, out_dir):
+    """Draws one figure; returns its manifest entry."""
+    file_name, kind, names, paper_figure, title = spec
+    png = os.path.join(out_dir, file_name)
+    if kind == "gait":
+        gait = results["gaits"][names[0]]
+        plot_gait.draw_gait(gait["file"], png, FRAME_S, title=f"{title}: {gait['file']}")
+        height, node = lowest_interior_swing_foot(gait["file"])
+        caption = (f"{title} ({gait['file']}, T = {float(gait['header']['T']):.4f} s, step "
+                   f"{float(gait['header']['step_length']):.4f} m): a) one step every "
+                   f"{1000 * FRAME_S:.0f} ms, b) torques. Lowest swing foot over nodes 1…N−1: "
+                   f"{1000 * height:.3g} mm at node {node}.")
+        return {"file": file_name, "paper_figure": paper_figure, "caption": caption}
+    runs = [Run(n, results["runs"][n], runs_dir) for n in names]
+    if kind == "stick_phase":
+        figure_stick_phase(runs[0], results["gaits"]["landing"]["file"], title, png)
+    elif kind == "hip_xcop":
+        figure_hip_xcop(runs[0], title, png)
+    elif kind == "torques":
+        figure_torques(runs, title, png)
+    elif kind == "animation":
+        figure_animation(runs[0], title, png)
+    else:
+        raise ValueError(f"unknown figure kind {kind}")
+    caption = f"{title}. " + "; ".join(
+        f"`{r.name}` ({r.flags_text()}): {r.fall_text()}" for r in runs) + "."
+    return {"file": file_name, "paper_figure": paper_figure, "caption": caption,
+            "runs": names}
+
+
+def check_results(path, results):
+    """The entries the figures need, or an InputError naming the first gap."""
+    for key in ("gaits", "runs"):
+        if not isinstance(results.get(key), dict):
+            raise biped_plot.InputError(f"{path}: missing object '{key}'")
+    for _, kind, names, _, _ in FIGURE_SPECS:
+        table = results["gaits"] if kind == "gait" else results["runs"]
+        for name in names:
+            if name not in table:
+                raise biped_plot.InputError(
+                    f"{path}: missing {'gait' if kind == 'gait' else 'run'} '{name}'")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--results", default="report/results.json")
+    parser.add_argument("--runs_dir", default="build/reproduction/runs")
+    parser.add_argument("--out_dir", default="report/figures")
+    parser.add_argument("--jobs", type=int, default=os.cpu_count())
+    a = parser.parse_args()
+    started = time.monotonic()
+    try:
+        results = biped_plot.read_json(a.results)
+        check_results(a.results, results)
+        os.makedirs(a.out_dir, exist_ok=True)
+        with concurrent.futures.ProcessPoolExecutor(max_workers=max(1, a.jobs)) as pool:
+            futures = [pool.submit(draw_one, spec, results, a.runs_dir, a.out_dir)
+                       for spec in FIGURE_SPECS]
+            entries = []
+            for spec, future in zip(FIGURE_SPECS, futures):
+                entries.append(future.result())
+                print(f"plot_report: wrote {os.path.join(a.out_dir, spec[0])}", file=sys.stderr)
+    except biped_plot.InputError as e:
+        biped_plot.fail(e)
+    manifest = {"generated_by": "tools/plot_report.py", "results": a.results,
+                "elapsed_s": time.monotonic() - started, "figures": entries}
+    path = os.path.join(a.out_dir, "figures.json")
+    biped_plot.write_text_atomically(path, json.dumps(manifest, indent=1) + "\n")
+    print(f"plot_report: wrote {path} ({manifest['elapsed_s']:.1f} s)", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
