@@ -8,7 +8,8 @@ packages=(
   libceres-dev libeigen3-dev        # solver and linear algebra
   libgoogle-glog-dev libgflags-dev  # logging and flags
   libgtest-dev libbenchmark-dev     # tests and benchmarks
-  python3-matplotlib python3-numpy  # figures (run by /usr/bin/python3)
+  python3-matplotlib python3-numpy  # figures (run by /usr/bin/python3) ...
+  python3-pil                       # ... and the animated GIF (PillowWriter)
 )
 
 missing=()
