@@ -274,8 +274,11 @@ def machine():
 def source_version(root):
     """git describe of the sources the runs were made with ('unknown' outside
     a git checkout)."""
-    done = subprocess.run(["git", "-C", root, "describe", "--always", "--dirty"],
-                          capture_output=True, text=True)
+    try:
+        done = subprocess.run(["git", "-C", root, "describe", "--always", "--dirty"],
+                              capture_output=True, text=True)
+    except OSError:  # no git on the machine
+        return "unknown"
     return done.stdout.strip() if done.returncode == 0 else "unknown"
 
 
@@ -389,6 +392,7 @@ def protocol():
 
 def reproduce(a):
     started = time.monotonic()
+    version = source_version(os.path.dirname(os.path.abspath(__file__)))  # before any output
     runs_dir = os.path.join(a.out_dir, "runs")
     log_dir = os.path.join(a.out_dir, "logs")
     gait_dir = os.path.join(a.report_dir, "gaits")
@@ -426,7 +430,7 @@ def reproduce(a):
 
     results = {
         "generated_by": "tools/experiments.py reproduce",
-        "source_version": source_version(os.path.dirname(os.path.abspath(__file__))),
+        "source_version": version,
         "machine": machine(), "protocol": protocol(), "gaits": gaits,
         "simulate_runs": simulator.count, "runs_dir": runs_dir,
         "timing_s": {"gaits": gaits_s, "simulations": runs_s},

@@ -146,6 +146,11 @@ def g4(value):
     return "—" if value is None else f"{value:.4g}"
 
 
+def length_text(m):
+    """A small length: in m with an exponent below 0.1 mm, else in mm."""
+    return f"{m:.1e} m" if abs(m) < 1e-4 else f"{1000 * m:.3g} mm"
+
+
 def ratio_text(ours, paper):
     return "—" if ours is None or not paper else f"{ours / paper:.3g}×"
 
@@ -304,29 +309,36 @@ def limit_note(ours, paper, view, lower_bound):
     return note
 
 
-def comparison_section(results, gaits, limits, report_dir):
-    """The table of every number the paper reports next to ours."""
-    rows = []
+def gait_rows(gaits):
+    """T, step length and mean speed of the two regenerated gaits."""
     step_paper, foot_gap_m = paper_step_length()
-    literal, landing = gaits["literal"], gaits["landing"]
-    t_literal = literal["header"]["T"].text_number()
-    t_landing = landing["header"]["T"].text_number()
-    step_literal = literal["header"]["step_length"].text_number()
-    step_landing = landing["header"]["step_length"].text_number()
-    speed_literal = literal["header"]["mean_speed"].text_number()
-    speed_landing = landing["header"]["mean_speed"].text_number()
-    rows.append(["gait step duration T (s)", "not given",
-                 f"{t_literal:.4f} (literal), {t_landing:.4f} (landing)", "—", "—",
-                 f"the paper gives no T; its Fig. 3 step at vd would take "
-                 f"{step_paper / PAPER['vd_mps']:.3f} s"])
-    rows.append(["gait step length (m)", f"{step_paper:.4f} (Table 2's qf)",
-                 f"{step_literal:.4f} (both gaits)", "—", ratio_text(step_literal, step_paper),
-                 f"ours is qf with the swing calf turned onto the ground (CONVENTIONS.md); "
-                 f"the printed qf leaves the foot {1000 * foot_gap_m:.3f} mm above it"])
-    rows.append(["gait mean speed (m/s)", f"{PAPER['vd_mps']:g} (vd)",
-                 f"{speed_literal:.4f} (literal), {speed_landing:.4f} (landing)", "—",
-                 ratio_text(speed_literal, PAPER["vd_mps"]),
-                 "agrees" if agrees(speed_literal, PAPER["vd_mps"]) else "differs"])
+    header = {label: gaits[label]["header"] for label in ("literal", "landing")}
+
+    def value(label, key):
+        return header[label][key].text_number()
+
+    def both(key):
+        return f"{value('literal', key):.4f} (literal), {value('landing', key):.4f} (landing)"
+
+    step = value("literal", "step_length")
+    speed = value("literal", "mean_speed")
+    return [
+        ["gait step duration T (s)", "not given", both("T"), "—", "—",
+         f"the paper gives no T; its Fig. 3 step at vd would take "
+         f"{step_paper / PAPER['vd_mps']:.3f} s"],
+        ["gait step length (m)", f"{step_paper:.4f} (Table 2's qf)", both("step_length"), "—",
+         ratio_text(step, step_paper),
+         "ours is qf with the swing calf turned onto the ground (CONVENTIONS.md); the printed "
+         f"qf leaves the foot {1000 * foot_gap_m:.3f} mm above it"],
+        ["gait mean speed (m/s)", f"{PAPER['vd_mps']:g} (vd)", both("mean_speed"), "—",
+         ratio_text(speed, PAPER["vd_mps"]),
+         "agrees" if agrees(speed, PAPER["vd_mps"]) else "differs"],
+    ]
+
+
+def limit_rows(limits):
+    """§4.4's robustness claims against our bisection limits."""
+    rows = []
     for controller, quantity, key, label in LIMIT_ROWS:
         pinned = limits[(controller, "pinned", quantity)]
         unilateral = limits[(controller, "unilateral", quantity)]
@@ -342,34 +354,49 @@ def comparison_section(results, gaits, limits, report_dir):
             paper_text = "≥ " + paper_text + " (handled; no limit given)"
         rows.append([label, paper_text, pinned.limit_text(), unilateral.limit_text(),
                      ratio_text(ours, paper), limit_note(ours, paper, pinned, lower_bound)])
-    for quantity, value_key in COST_ROWS:
-        rows += cost_rows(results, quantity, PAPER[value_key])
+    return rows
+
+
+def xcop_rows(results):
+    """§4.1's |xcop| <= 0.1 m against max |xcop| in E1 and E2."""
+    rows = []
+    bound = PAPER["xcop_region_m"]
     for case in ("E1", "E2"):
         pinned = RunView(results, run_name("rhc", case, "pinned"))
         unilateral = RunView(results, run_name("rhc", case, "unilateral"))
         ours = pinned.s["max_abs_xcop"].num()
-        bound = PAPER["xcop_region_m"]
-        note = "inside the paper's region" if ours <= bound else \
-            f"outside the paper's region (min f1v {pinned.s['min_f1v'].num():.0f} N: " \
-            "xcop = −u1/f1v grows as f1v → 0)"
+        note = "inside the paper's region" if ours <= bound else (
+            f"outside the paper's region (min f1v {pinned.s['min_f1v'].num():.0f} N: "
+            "xcop = −u1/f1v grows as f1v → 0)")
         if pinned.fell:
             note += f"; up to the fall ({pinned.fall_text()})"
         rows.append([f"max \\|xcop\\| in {case} (m)", f"≤ {bound:g}", f"{ours:.3f}",
                      f"{unilateral.s['max_abs_xcop'].num():.3f}"
                      + (" (fell)" if unilateral.fell else ""),
                      ratio_text(ours, bound), note])
+    return rows
+
+
+def solve_time_row(results):
+    """§5's ~10 ms per RHC solve against the worst of E0-E3's solve_us."""
     solve = [RunView(results, run_name("rhc", e, "pinned")).solve_us() for e in EXPERIMENT_IDS]
-    median = max(s[0] for s in solve)
-    p99 = max(s[1] for s in solve)
-    worst = max(s[2] for s in solve)
-    cpu = results["machine"]["cpu"].string()
-    rows.append(["RHC solve time per control step", f"≈ {PAPER['solve_ms']:g} ms",
-                 f"median {median / 1000:.3f} ms, p99 {p99 / 1000:.3f} ms, max "
-                 f"{worst / 1000:.3f} ms", "—", ratio_text(median / 1000, PAPER["solve_ms"]),
-                 f"worst of E0–E3 (pinned); ours on {cpu} (shared), the paper's on "
-                 f"{PAPER['solve_cpu']}; the p99 and max are "
-                 f"{p99 / 1000 / PAPER['solve_ms']:.2f}× and "
-                 f"{worst / 1000 / PAPER['solve_ms']:.2f}× the paper's 10 ms"])
+    median_ms, p99_ms, max_ms = (max(s[k] for s in solve) / 1000 for k in range(3))
+    paper = PAPER["solve_ms"]
+    return ["RHC solve time per control step", f"≈ {paper:g} ms",
+            f"median {median_ms:.3f} ms, p99 {p99_ms:.3f} ms, max {max_ms:.3f} ms", "—",
+            ratio_text(median_ms, paper),
+            f"worst of E0–E3 (pinned); ours on {results['machine']['cpu'].string()}, two "
+            "simulations at a time on a shared machine (the p99 and max vary with the load), "
+            f"the paper's on {PAPER['solve_cpu']}; the p99 and max are "
+            f"{p99_ms / paper:.2f}× and {max_ms / paper:.2f}× the paper's 10 ms"]
+
+
+def comparison_section(results, gaits, limits):
+    """The table of every number the paper reports next to ours."""
+    rows = gait_rows(gaits) + limit_rows(limits)
+    for quantity, value_key in COST_ROWS:
+        rows += cost_rows(results, quantity, PAPER[value_key])
+    rows += xcop_rows(results) + [solve_time_row(results)]
     header = ["quantity", "paper", "ours, pinned", "ours, unilateral μ = 1",
               "ratio (pinned / paper)", "where they differ"]
     return "\n".join([
@@ -562,7 +589,7 @@ def observations_section(results, limits, gaits):
     height, node, last = lowest_swing_foot(gaits["literal"]["file"].string(),
                                            "gaits.literal.file")
     notes.append(
-        f"The literal optimum's swing foot comes down to {1000 * height:.2g} mm at node "
+        f"The literal optimum's swing foot comes down to {length_text(height)} at node "
         f"{node} of {last}, an early impact in continuous time; the closed-loop runs use the "
         "landing-clearance gait instead.")
     for label, gait in (("literal", gaits["literal"]), ("landing", gaits["landing"])):
@@ -588,11 +615,11 @@ def protocol_section(results, gaits, protocol, report_dir):
         f"- Gaits, regenerated by `optimize_gait` into "
         f"`{os.path.relpath(gaits['literal']['file'].string(), report_dir)}` "
         f"(`{' '.join(f.string() for f in gaits['literal']['flags'].items())}`, the paper's "
-        f"literal gait; lowest swing foot {1000 * literal_height:.2g} mm at node "
+        f"literal gait; lowest swing foot {length_text(literal_height)} at node "
         f"{literal_node}) and "
         f"`{os.path.relpath(gaits['landing']['file'].string(), report_dir)}` "
         f"(`{' '.join(f.string() for f in gaits['landing']['flags'].items())}`; lowest swing "
-        f"foot {1000 * landing_height:.3g} mm at node {landing_node}). Every closed-loop run "
+        f"foot {length_text(landing_height)} at node {landing_node}). Every closed-loop run "
         "uses the landing-clearance gait; Fig. 3 is drawn for both.",
         f"- Every run: `simulate`, {p['duration_s'].num():g} s, from the gait's post-impact "
         f"state unless stated, pushes of {p['push_ns'].num():g} N·s at "
@@ -667,7 +694,7 @@ def build_report(results_path, figures_path, report_dir, job_started_at):
         "`results.json` holds every summary the report uses.", "",
         timing_line(results, manifest, job_started_at), "",
         protocol_section(results, gaits, protocol, report_dir),
-        comparison_section(results, gaits, limits, report_dir),
+        comparison_section(results, gaits, limits),
         cost_at_pd_limits_section(results, limits),
         limits_section(limits),
         experiments_section(results, protocol),
