@@ -126,7 +126,7 @@ def make_results(folder):
         "limit_ranges": {q: {"lo": 0.0, "hi": 60.0, "step": 5.0, "tolerance": 0.5}
                          for q in ("impulse_ns", "torso_mass_scale")},
     }
-    return {"source_version": "test", "machine": {"cpu": "test cpu", "cores": 2},
+    return {"source_version": "test", "machine": {"cpu": "test cpu", "cores": 2, "load_average_1min": 0.5},
             "protocol": protocol, "gaits": gaits, "simulate_runs": len(runs),
             "runs_dir": "runs", "timing_s": {"gaits": 0.5, "simulations": 5.0},
             "runs": runs, "limits": limits}
@@ -174,6 +174,8 @@ class MakeReportTest(unittest.TestCase):
         self.assertEqual([f for f in os.listdir(self.folder) if ".tmp." in f], [])
 
     def test_writes_the_report_from_the_inputs(self):
+        fallen = self.results["runs"]["rhc_E3_unilateral"]["summary"]
+        fallen.update(summary(fell=True), fall_detail="|f1h| / f1v = 2 > mu = 1")
         self.write_inputs()
         done = self.make_report()
         self.assertEqual(done.returncode, 0, done.stderr)
@@ -185,6 +187,7 @@ class MakeReportTest(unittest.TestCase):
         self.assertIn(f"impulse {PD_LIMIT_NS:g}", report)  # the comparison at the PD's limit
         self.assertIn("](figures/tiny.png)", report)
         self.assertIn("test cpu", report)
+        self.assertIn("(\\|f1h\\| / f1v = 2 > mu = 1)", report)  # a '|' in a table cell
 
     def test_missing_results_file(self):
         self.write_inputs()

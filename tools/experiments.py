@@ -268,7 +268,7 @@ def machine():
                     break
     except OSError:
         pass
-    return {"cpu": model, "cores": os.cpu_count()}
+    return {"cpu": model, "cores": os.cpu_count(), "load_average_1min": os.getloadavg()[0]}
 
 
 def source_version(root):
@@ -393,6 +393,7 @@ def protocol():
 def reproduce(a):
     started = time.monotonic()
     version = source_version(os.path.dirname(os.path.abspath(__file__)))  # before any output
+    host = machine()  # its load average before our runs
     runs_dir = os.path.join(a.out_dir, "runs")
     log_dir = os.path.join(a.out_dir, "logs")
     gait_dir = os.path.join(a.report_dir, "gaits")
@@ -431,7 +432,7 @@ def reproduce(a):
     results = {
         "generated_by": "tools/experiments.py reproduce",
         "source_version": version,
-        "machine": machine(), "protocol": protocol(), "gaits": gaits,
+        "machine": host, "protocol": protocol(), "gaits": gaits,
         "simulate_runs": simulator.count, "runs_dir": runs_dir,
         "timing_s": {"gaits": gaits_s, "simulations": runs_s},
         "runs": runs, "limits": list(limits.values()),

@@ -320,7 +320,7 @@ def draw_one(spec, results, runs_dir, out_dir):
         caption = (f"{title} ({gait['file']}, T = {float(gait['header']['T']):.4f} s, step "
                    f"{float(gait['header']['step_length']):.4f} m): a) one step every "
                    f"{1000 * FRAME_S:.0f} ms, b) torques. Lowest swing foot over nodes 1…N−1: "
-                   f"{1000 * height:.3g} mm at node {node}.")
+                   f"{biped_plot.length_text(height)} at node {node}.")
         return {"file": file_name, "paper_figure": paper_figure, "caption": caption}
     runs = [Run(n, results["runs"][n], runs_dir) for n in names]
     if kind == "stick_phase":

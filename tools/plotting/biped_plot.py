@@ -207,6 +207,12 @@ def save_figure_atomically(fig, path, dpi):
             os.remove(tmp)
 
 
+def length_text(m):
+    """A small length for a reader: in m with an exponent below 0.1 mm, else
+    in mm."""
+    return f"{m:.1e} m" if abs(m) < 1e-4 else f"{1000 * m:.3g} mm"
+
+
 def fail(error):
     """Prints an InputError on one line and exits 2 (the project's usage code)."""
     print(f"{sys.argv[0].split('/')[-1]}: {error}", file=sys.stderr)
