@@ -63,7 +63,7 @@ DEFINE_double(friction_mu, biped::FallCriteria().friction_mu,
               "|f1h| > mu f1v, or an impact impulse outside the cone, is a fall ('slip', "
               "'impact_slip'); inf disables both checks");
 DEFINE_double(joint_limit_margin_rad, biped::FallCriteria().joint_limit_margin_rad,
-              "a q_i farther than this outside Table 2's box is a fall, rad (> 0; inf: never)");
+              "a q_i farther than this outside Table 2's box is a fall, rad (>= 0, finite)");
 DEFINE_double(gait_periodicity_tolerance, 1e-6,
               "largest accepted ||x(0) - Delta(x(N))||_inf of the gait (eq. 21), rad and "
               "rad/s");
