@@ -22,6 +22,7 @@ biped_add_test(gait_problem_test)
 biped_add_test(committed_gait_test)
 biped_add_test(optimize_gait_test)
 biped_add_test(rhc_controller_test)
+biped_add_test(rhc_closed_loop_test)
 add_dependencies(optimize_gait_test optimize_gait)
 biped_add_test(inspect_model_test)
 biped_add_test(simulator_test)
@@ -33,3 +34,11 @@ if(TARGET biped_ipopt)
   biped_add_test(ipopt_gait_nlp_test)
   target_link_libraries(ipopt_gait_nlp_test PRIVATE biped_ipopt)
 endif()
+
+# The reproduction report's scripts (tools/make_report.py on small inputs, the
+# experiments' limit search, the plots' kinematics against inspect_model), under
+# Debian's interpreter as the scripts' shebangs.
+add_test(NAME report_test
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report_test.py
+          --inspect_model=$<TARGET_FILE:inspect_model>)
+set_tests_properties(report_test PROPERTIES TIMEOUT 60)
