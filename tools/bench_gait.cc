@@ -19,8 +19,8 @@
 
 DEFINE_int32(repetitions, 7, "solves to time (>= 1)");
 DEFINE_int32(N, 50, "number of intervals (even)");
-DEFINE_string(linear_solver, "sparse_normal_cholesky",
-              "Ceres linear solver: sparse_normal_cholesky, sparse_schur, dense_schur, "
+DEFINE_string(linear_solver, "sparse_schur",
+              "Ceres linear solver: sparse_schur, sparse_normal_cholesky, dense_schur, "
               "iterative_schur, dense_qr");
 DEFINE_string(sparse_library, "suite_sparse",
               "sparse backend: suite_sparse, cx_sparse, eigen_sparse");

@@ -56,8 +56,8 @@ DEFINE_bool(q_box_as_bounds, false,
             "impose the q box as Ceres parameter bounds (with an active set) instead of "
             "augmented-Lagrangian residuals; slower, for comparison");
 DEFINE_double(rho_growth, 10.0, "factor on a penalty weight whose family stalls (> 1)");
-DEFINE_string(linear_solver, "sparse_normal_cholesky",
-              "Ceres linear solver: sparse_normal_cholesky, sparse_schur, dense_schur, "
+DEFINE_string(linear_solver, "sparse_schur",
+              "Ceres linear solver: sparse_schur, sparse_normal_cholesky, dense_schur, "
               "iterative_schur, dense_qr, dense_normal_cholesky");
 DEFINE_string(sparse_library, "suite_sparse",
               "sparse backend: suite_sparse, cx_sparse, eigen_sparse");

@@ -15,7 +15,7 @@
 //        u_min <= u <= u_max, T_min <= T <= T_max      eq. 19, 23: Ceres bounds
 //
 // Solve() runs the method of multipliers: each stage is one Ceres solve
-// (Levenberg-Marquardt, SPARSE_NORMAL_CHOLESKY) warm-started from the last; between
+// (Levenberg-Marquardt, SPARSE_SCHUR) warm-started from the last; between
 // stages the multipliers are updated and the penalty weights raised where a
 // constraint family did not improve enough, until every constraint holds to
 // its tolerance.
@@ -89,15 +89,15 @@ struct GaitProblemOptions {
   double inequality_tolerance = 1e-8;     // qd box, clearance, foot height
 
   // --- Ceres ---
-  // Chosen by tools/bench_ipopt (medians of 15 cold starts): the direct
-  // solvers reach the same J1 in about the same iterations, so the cost of a
-  // step decides.  N = 50: SPARSE_NORMAL_CHOLESKY on SuiteSparse 0.273 s
-  // (linear solver 0.077 s), SPARSE_SCHUR 0.291 s (0.099 s); N = 100: 0.635 s
-  // against 0.752 s.  EIGEN_SPARSE is 2 % faster at N = 50 but 9 % slower at
-  // N = 100 (its round-off takes 331 iterations instead of 288);
-  // ITERATIVE_SCHUR stalls every stage at the iteration limit and ends at a
-  // feasible point that is not a minimum.
-  ceres::LinearSolverType linear_solver = ceres::SPARSE_NORMAL_CHOLESKY;
+  // SPARSE_SCHUR, as the design asks.  tools/bench_ipopt times every linear
+  // solver on the paper's problem (README, "Ceres against IPOPT"): the direct
+  // ones reach the same J1 in about the same iterations; SPARSE_NORMAL_CHOLESKY
+  // is 8-10 % faster at N = 50 (0.27-0.28 s against 0.31 s, median of 7 cold
+  // starts) and about 16 % at N = 100, DENSE_SCHUR 30 % slower, ITERATIVE_SCHUR
+  // stalls at the iteration limit and ends at a feasible point that is not a
+  // minimum.  The gain is one flag away (optimize_gait
+  // --linear_solver=sparse_normal_cholesky) and too small to leave the design.
+  ceres::LinearSolverType linear_solver = ceres::SPARSE_SCHUR;
   ceres::SparseLinearAlgebraLibraryType sparse_library = ceres::SUITE_SPARSE;
   ceres::PreconditionerType preconditioner = ceres::JACOBI;  // ITERATIVE_SCHUR only
   int max_iterations_per_stage = 200;
