@@ -21,7 +21,9 @@
 namespace biped {
 
 std::string GaitProblemOptions::Validate() const {
-  if (num_intervals < 2) return "N must be >= 2";
+  // Eq. 21 reads q(N-2), q(N-1) besides q(0), q(1): at N = 2 they coincide,
+  // which Ceres rejects (duplicate parameter blocks in one residual).
+  if (num_intervals < 4) return "N must be >= 4";
   if (num_intervals % 2 != 0) return "N must be even (the clearance node is N/2)";
   if (!(vd_mps > 0.0)) return "vd must be > 0";
   if (!(epsilon > 0.0 && epsilon < 1.0)) return "epsilon must be in (0, 1)";
@@ -154,6 +156,26 @@ void GaitProblem::ProjectIntoBounds() {
 
 double GaitProblem::StepLength() const {
   return model_.Position(Point::kSwingFoot, Vec5<double>(options_.qf))(0);
+}
+
+GaitVariables GaitProblem::Variables() const {
+  const int n = options_.num_intervals;
+  GaitVariables v;
+  for (int j = -1; j <= n; ++j) v.q.push_back(ToVec5(Q(j)));
+  for (int j = 0; j < n; ++j) v.u.push_back(ToVec5(U(j)));
+  v.duration_s = duration_;
+  return v;
+}
+
+void GaitProblem::SetVariables(const GaitVariables& variables) {
+  const int n = options_.num_intervals;
+  CHECK_EQ(static_cast<int>(variables.q.size()), n + 2) << "q(-1..N) expected";
+  CHECK_EQ(static_cast<int>(variables.u.size()), n) << "u(0..N-1) expected";
+  CHECK(variables.q[1] == ToVec5(Q(0))) << "q(0) is the constant R qf (eq. 21)";
+  CHECK(variables.q[n + 1] == ToVec5(Q(n))) << "q(N) is the constant qf (eq. 20)";
+  for (int j = -1; j <= n; ++j) Eigen::Map<Vec5<double>>(Q(j)) = variables.q[j + 1];
+  for (int j = 0; j < n; ++j) Eigen::Map<Vec5<double>>(U(j)) = variables.u[j];
+  duration_ = variables.duration_s;
 }
 
 void GaitProblem::Build() {
@@ -295,6 +317,7 @@ ceres::Solver::Options GaitProblem::SolverOptions() const {
   o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
   o.linear_solver_type = options_.linear_solver;
   o.sparse_linear_algebra_library_type = options_.sparse_library;
+  o.preconditioner_type = options_.preconditioner;
   o.num_threads = options_.num_threads;
   o.max_num_iterations = options_.max_iterations_per_stage;
   // Ceres follows every step on a problem with bounds by a projected line
@@ -309,12 +332,15 @@ ceres::Solver::Options GaitProblem::SolverOptions() const {
   o.parameter_tolerance = 1e-10;
   o.logging_type = options_.log_iterations ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
   o.minimizer_progress_to_stdout = options_.log_iterations;
-  // Schur elimination ordering.  Group 0 holds the torques u(j): every
-  // residual block touches at most one u(j) (the cost, dynamics and friction
-  // terms of node j), so no two of them share a residual, i.e. they form an
-  // independent set and are eliminated first, each by a small dense solve.
-  // Group 1 holds the joint angles q(j) and T, coupled along the trajectory
-  // (eq. 13-14 link j-1, j, j+1; periodicity links the two ends).
+  // Elimination ordering.  Group 0 holds the torques u(j): every residual
+  // block touches at most one u(j) (the cost, dynamics and friction terms of
+  // node j), so no two of them share a residual, i.e. they form an
+  // independent set.  The Schur solvers eliminate them first, each by a small
+  // dense solve; SPARSE_NORMAL_CHOLESKY on SuiteSparse takes the groups as a
+  // constraint on CHOLMOD's fill-reducing ordering (CAMD: the u(j) first),
+  // kept because the unconstrained AMD measured no faster.  Group 1 holds the
+  // joint angles q(j) and T, coupled along the trajectory (eq. 13-14 link
+  // j-1, j, j+1; periodicity links the two ends).
   auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
   for (int j = 0; j < options_.num_intervals; ++j) {
     ordering->AddElementToGroup(const_cast<double*>(U(j)), 0);

@@ -30,6 +30,10 @@ biped_add_test(pd_controller_test)
 biped_add_test(simulate_tool_test)
 add_dependencies(simulate_tool_test simulate)
 add_dependencies(inspect_model_test inspect_model)
+if(TARGET biped_ipopt)
+  biped_add_test(ipopt_gait_nlp_test)
+  target_link_libraries(ipopt_gait_nlp_test PRIVATE biped_ipopt)
+endif()
 
 # The reproduction report's scripts (tools/make_report.py on small inputs, the
 # experiments' limit search, the plots' kinematics against inspect_model), under

@@ -22,7 +22,7 @@
 #include "tool_common.h"
 
 // Table 2 (the defaults are the paper's; data/paper_gait.flags lists them).
-DEFINE_int32(N, 50, "number of intervals N (even, >= 2; the clearance node is N/2)");
+DEFINE_int32(N, 50, "number of intervals N (even, >= 4; the clearance node is N/2)");
 DEFINE_double(vd, 0.5, "desired walking speed vd (m/s, > 0)");
 DEFINE_double(wu, 1e-4, "weight wu of the squared torques (>= 0)");
 DEFINE_double(wv, 1e2, "weight wv of the squared speed error (>= 0)");
@@ -57,8 +57,8 @@ DEFINE_bool(q_box_as_bounds, false,
             "augmented-Lagrangian residuals; slower, for comparison");
 DEFINE_double(rho_growth, 10.0, "factor on a penalty weight whose family stalls (> 1)");
 DEFINE_string(linear_solver, "sparse_schur",
-              "Ceres linear solver: sparse_schur, dense_schur, iterative_schur, "
-              "sparse_normal_cholesky, dense_qr, dense_normal_cholesky");
+              "Ceres linear solver: sparse_schur, sparse_normal_cholesky, dense_schur, "
+              "iterative_schur, dense_qr, dense_normal_cholesky");
 DEFINE_string(sparse_library, "suite_sparse",
               "sparse backend: suite_sparse, cx_sparse, eigen_sparse");
 DEFINE_int32(num_threads, 1, "threads for Ceres (>= 1)");
@@ -100,7 +100,7 @@ GaitProblemOptions OptionsFromFlags(const BipedModel& model) {
                                                    {"rho_growth", FLAGS_rho_growth}}) {
     RequireFinite(name, value);
   }
-  if (FLAGS_N < 2) tools::FlagError("N", "must be >= 2, got " + std::to_string(FLAGS_N));
+  if (FLAGS_N < 4) tools::FlagError("N", "must be >= 4, got " + std::to_string(FLAGS_N));
   if (FLAGS_N % 2 != 0) {
     tools::FlagError("N", "must be even (the clearance node is N/2), got " +
                               std::to_string(FLAGS_N));
