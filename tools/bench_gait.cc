@@ -29,12 +29,6 @@ DEFINE_bool(q_box_as_bounds, false, "the q box as Ceres bounds (see optimize_gai
 namespace biped {
 namespace {
 
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 int Run() {
   if (FLAGS_repetitions < 1) tools::FlagError("repetitions", "must be >= 1");
   GaitProblemOptions options;
@@ -75,25 +69,25 @@ int Run() {
     stages.push_back(result.stages.size());
     cost.push_back(problem.CostJ1());
   }
-  const double total = Median(wall);
+  const double total = tools::Median(wall);
   std::printf("gait optimization, N = %d, %s/%s, %d repetitions, converged: %s\n", FLAGS_N,
               FLAGS_linear_solver.c_str(), FLAGS_sparse_library.c_str(), FLAGS_repetitions,
               all_converged ? "all" : "NOT ALL");
   std::printf("  median wall time        %8.4f s  (min %.4f, max %.4f)\n", total,
               *std::min_element(wall.begin(), wall.end()),
               *std::max_element(wall.begin(), wall.end()));
-  std::printf("  stages, iterations      %4.0f, %4.0f\n", Median(stages), Median(iterations));
-  std::printf("  J1                      %.10f\n", Median(cost));
+  std::printf("  stages, iterations      %4.0f, %4.0f\n", tools::Median(stages), tools::Median(iterations));
+  std::printf("  J1                      %.10f\n", tools::Median(cost));
   std::printf("  where the time goes (medians, summed over stages):\n");
-  std::printf("    Jacobian evaluation   %8.4f s  (%4.1f %%)\n", Median(jacobian),
-              100 * Median(jacobian) / total);
-  std::printf("    residual evaluation   %8.4f s  (%4.1f %%)\n", Median(residual),
-              100 * Median(residual) / total);
-  std::printf("    linear solver         %8.4f s  (%4.1f %%)\n", Median(linear),
-              100 * Median(linear) / total);
-  std::printf("    preprocessor          %8.4f s  (%4.1f %%)\n", Median(preprocess),
-              100 * Median(preprocess) / total);
-  std::printf("    per iteration         %8.3f ms\n", 1e3 * total / Median(iterations));
+  std::printf("    Jacobian evaluation   %8.4f s  (%4.1f %%)\n", tools::Median(jacobian),
+              100 * tools::Median(jacobian) / total);
+  std::printf("    residual evaluation   %8.4f s  (%4.1f %%)\n", tools::Median(residual),
+              100 * tools::Median(residual) / total);
+  std::printf("    linear solver         %8.4f s  (%4.1f %%)\n", tools::Median(linear),
+              100 * tools::Median(linear) / total);
+  std::printf("    preprocessor          %8.4f s  (%4.1f %%)\n", tools::Median(preprocess),
+              100 * tools::Median(preprocess) / total);
+  std::printf("    per iteration         %8.3f ms\n", 1e3 * total / tools::Median(iterations));
   return all_converged ? tools::kExitOk : tools::kExitFailure;
 }
 

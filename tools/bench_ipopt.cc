@@ -65,12 +65,6 @@ constexpr double kSameMinimumRelative = 1e-4;
 // Highest print_level IPOPT has.
 constexpr int kMaxIpoptPrintLevel = 12;
 
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
@@ -238,18 +232,18 @@ void RunOnce(const BipedModel& model, bool derivative_test, Row* row) {
 std::string Iterations(const Row& r) {
   char text[64];
   if (r.is_ipopt) {
-    std::snprintf(text, sizeof(text), "%.0f", Median(r.iterations));
+    std::snprintf(text, sizeof(text), "%.0f", tools::Median(r.iterations));
   } else {
-    std::snprintf(text, sizeof(text), "%.0f (%.0f stages)", Median(r.iterations),
-                  Median(r.stages));
+    std::snprintf(text, sizeof(text), "%.0f (%.0f stages)", tools::Median(r.iterations),
+                  tools::Median(r.stages));
   }
   return text;
 }
 
 std::string Breakdown(const Row& r) {
-  const double total = Median(r.wall_s);
-  const double a = Median(r.part_a_s);
-  const double b = Median(r.part_b_s);
+  const double total = tools::Median(r.wall_s);
+  const double a = tools::Median(r.part_a_s);
+  const double b = tools::Median(r.part_b_s);
   char line[256];
   if (r.is_ipopt) {
     std::snprintf(line, sizeof(line),
@@ -277,7 +271,7 @@ void PrintTable(const std::vector<Row>& rows) {
     const ConstraintViolations& v = r.violations;
     std::printf("| %s | %.3f (%.3f-%.3f) | %s | %.8f | %.1e | %.1e | %.1e | %.1e | %.1e | "
                 "%.1e | %s |\n",
-                r.solver.c_str(), Median(r.wall_s),
+                r.solver.c_str(), tools::Median(r.wall_s),
                 *std::min_element(r.wall_s.begin(), r.wall_s.end()),
                 *std::max_element(r.wall_s.begin(), r.wall_s.end()), Iterations(r).c_str(),
                 r.j1, v.dynamics_nm, std::max(v.periodicity, v.final_posture),

@@ -1,5 +1,6 @@
 #include "tool_common.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -96,6 +97,13 @@ bool ParseFiniteList(const std::string& text, int count,
     return false;
   }
   return true;
+}
+
+double Median(std::vector<double> v) {
+  CHECK(!v.empty()) << "median of no samples";
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 }  // namespace tools

@@ -1,5 +1,5 @@
 // What every command-line tool of the project shares: flag parsing with the
-// project's exit codes, and parsers for list-valued flags.
+// project's exit codes, parsers for list-valued flags, the benchmarks' median.
 #ifndef BIPED_TOOLS_TOOL_COMMON_H_
 #define BIPED_TOOLS_TOOL_COMMON_H_
 
@@ -28,6 +28,10 @@ void InitTool(const char* usage, int* argc, char*** argv);
 // Parses "a,b,c" into exactly `count` finite numbers.
 bool ParseFiniteList(const std::string& text, int count,
                      std::vector<double>* values, std::string* why);
+
+// The median of the samples (the mean of the middle two for an even count);
+// the benchmarks' statistic.  `v` must not be empty.
+double Median(std::vector<double> v);
 
 // The tool's name (argv[0] without its folder), for messages.
 const std::string& ToolName();
