@@ -65,12 +65,13 @@ void WriteSummaryFields(const SimulationResult& r, JsonWriter* json) {
   json->Key("mean_speed_last_2s").Value(r.mean_speed_last_2s);
   json->Key("max_abs_xcop").Value(r.max_abs_xcop);
 
-  std::vector<double> poincare, times, lengths, impact_ratios;
+  std::vector<double> poincare, times, lengths, impact_ratios, old_foot_vy;
   for (const ImpactRecord& impact : r.impacts) {
     poincare.push_back(impact.poincare_error);
     times.push_back(impact.t);
     lengths.push_back(impact.step_length_m);
     impact_ratios.push_back(std::abs(impact.impulse(0)) / impact.impulse(1));
+    old_foot_vy.push_back(impact.old_stance_foot_velocity(1));
   }
   json->Key("poincare_error").Value(poincare);
   const SampleSummary solve = Summarize(r.solve_us);
@@ -81,6 +82,9 @@ void WriteSummaryFields(const SimulationResult& r, JsonWriter* json) {
   json->Key("impact_times").Value(times);
   json->Key("step_lengths").Value(lengths);
   json->Key("impact_friction_ratios").Value(impact_ratios);
+  // The old stance foot's vertical velocity just after each impact (m/s):
+  // > 0 is the lift-off the impact map assumes.
+  json->Key("impact_old_foot_vy").Value(old_foot_vy);
   // Friction demand |f1h| / f1v of the pinned stance foot (null: never
   // evaluated, e.g. no push).
   auto ratio_or_null = [&](const char* key, double value, bool seen) {

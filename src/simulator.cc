@@ -274,7 +274,22 @@ bool Run::CheckState() {
     if (y.swing_foot_y > options_.fall.arming_height_m) {
       armed_ = true;
     } else if (y.swing_foot_y < -options_.fall.scuff_depth_m) {
-      Fall(t, FallReason::kScuffing, Describe("swing foot height", y.swing_foot_y, "m"));
+      std::string detail = Describe("swing foot height", y.swing_foot_y, "m");
+      // A swing foot that left the last impact moving down: the impact map's
+      // assumption that the old stance foot lifts off failed there (the
+      // robot would stay in double support, which the model of eq. 4-6 has
+      // not), so the scuffing is the model's limit rather than the swing.
+      if (!result_.impacts.empty()) {
+        const ImpactRecord& last = result_.impacts.back();
+        if (last.old_stance_foot_velocity(1) <= 0.0) {
+          std::ostringstream why;
+          why << "; the impact at " << last.t << " s left the old stance foot moving down ("
+              << Describe("vy", last.old_stance_foot_velocity(1), "m/s")
+              << "): no lift-off, the impact map's assumption failed";
+          detail += why.str();
+        }
+      }
+      Fall(t, FallReason::kScuffing, detail);
       return false;
     }
   }

@@ -83,6 +83,32 @@ TEST_F(RhcClosedLoopTest, StartsWalkingFromRest) {
   EXPECT_NEAR(r.mean_speed_last_2s, 0.5, 0.05);
 }
 
+// E1, the paper's 40 N*s push on the perfect model, is the experiment our RHC
+// does not pass (README).  This pins down how it fails, the claim the README
+// makes: the pushed robot lands early, the impact map leaves the old stance
+// foot moving down (the model's lift-off assumption fails: an independent
+// check through BipedModel::Impact on the recorded pre-impact state), and the
+// swing foot then scuffs before it can clear the ground.  If the RHC learns
+// to survive E1, this test is to be replaced by E1's acceptance.
+TEST_F(RhcClosedLoopTest, FallsInE1WhereTheImpactMapsLiftOffFails) {
+  options_.impulse_ns = 40.0;
+  const SimulationResult r = Run(RhcOptions());
+  ASSERT_TRUE(r.fell);
+  EXPECT_EQ(r.fall_reason, FallReason::kScuffing);
+  ASSERT_FALSE(r.impacts.empty());
+  const ImpactRecord& last = r.impacts.back();
+  EXPECT_GT(last.t, options_.impulse_time_s);
+  EXPECT_LT(r.fall_time_s - last.t, 0.05);
+  const ImpactResult<double> impact = model_.Impact(last.minus.q, last.minus.qd);
+  EXPECT_LT(impact.old_stance_foot_velocity(1), 0.0);
+  EXPECT_DOUBLE_EQ(last.old_stance_foot_velocity(1), impact.old_stance_foot_velocity(1));
+  EXPECT_NE(r.fall_detail.find("no lift-off"), std::string::npos) << r.fall_detail;
+  // Every earlier impact lifted the old stance foot.
+  for (size_t k = 0; k + 1 < r.impacts.size(); ++k) {
+    EXPECT_GT(r.impacts[k].old_stance_foot_velocity(1), 0.0) << "impact " << k;
+  }
+}
+
 // The paper's literal endpoint weights fall without any push, within two
 // steps (the evidence for the working setting; README).
 TEST_F(RhcClosedLoopTest, PaperLiteralEndpointFallsWithoutAPush) {
