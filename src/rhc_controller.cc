@@ -15,8 +15,11 @@ std::string RhcOptions::Validate() const {
     if (!(w >= 0.0)) return "endpoint weights must be >= 0";
   }
   if (!(epsilon > 0.0 && epsilon < 1.0)) return "epsilon must be in (0, 1)";
-  if (!(dynamics_rho > 0.0) || !(bounds_rho > 0.0)) return "penalty weights must be > 0";
+  if (!(dynamics_rho > 0.0) || !(bounds_rho > 0.0) || !(torque_rho > 0.0)) {
+    return "penalty weights must be > 0";
+  }
   if (max_iterations < 1) return "max_iterations must be >= 1";
+  if (!(function_tolerance > 0.0)) return "function_tolerance must be > 0";
   return "";
 }
 
@@ -60,9 +63,16 @@ RhcController::RhcController(const BipedModel& model, const Gait& gait,
   problem_->AddResidualBlock(EndpointCost::Create(sf_.data(), tc, &constants_), nullptr,
                              q1_.data());
   const TorqueBounds& tb = options_.torque_bounds;
-  for (int i = 0; i < kNumJoints; ++i) {
-    problem_->SetParameterLowerBound(u0_.data(), i, tb.u_min(i));
-    problem_->SetParameterUpperBound(u0_.data(), i, tb.u_max(i));
+  if (options_.torque_bounds_as_penalty) {
+    torque_penalty_ = std::make_unique<JointLimitResidual::PenaltyType>(
+        ConstraintKind::kInequality, options_.torque_rho);
+    problem_->AddResidualBlock(JointLimitResidual::Create(tb.u_min, tb.u_max, torque_penalty_.get()),
+                               nullptr, u0_.data());
+  } else {
+    for (int i = 0; i < kNumJoints; ++i) {
+      problem_->SetParameterLowerBound(u0_.data(), i, tb.u_min(i));
+      problem_->SetParameterUpperBound(u0_.data(), i, tb.u_max(i));
+    }
   }
 
   // A 10-variable problem: dense QR, one thread, silent.
@@ -76,11 +86,10 @@ RhcController::RhcController(const BipedModel& model, const Gait& gait,
   solver_options_.initial_trust_region_radius = 1e16;
   solver_options_.max_num_iterations = options_.max_iterations;
   solver_options_.logging_type = ceres::SILENT;
-
-  // A torque command needs no more: the next step re-solves from new data.
-  solver_options_.function_tolerance = 1e-6;
-  solver_options_.parameter_tolerance = 1e-10;
-  solver_options_.gradient_tolerance = 1e-12;
+  solver_options_.use_nonmonotonic_steps = options_.use_nonmonotonic_steps;
+  solver_options_.function_tolerance = options_.function_tolerance;
+  solver_options_.parameter_tolerance = 1e-14;
+  solver_options_.gradient_tolerance = 1e-14;
 }
 
 RhcController::~RhcController() = default;
@@ -110,8 +119,20 @@ Vec5<double> RhcController::Compute(const ControllerInput& in) {
   max_iterations_used_ = std::max(max_iterations_used_,
                                   static_cast<int>(summary_.iterations.size()) - 1);
   if (!summary_.IsSolutionUsable()) ++failed_solves_;
+  if (summary_.termination_type == ceres::NO_CONVERGENCE) ++iteration_limit_hits_;
 
-  const Vec5<double> u(u0_.data());
+  Vec5<double> u(u0_.data());
+  if (torque_penalty_) {
+    // The torque box's multipliers, one update per step as the dynamics';
+    // the actuator saturates at the box.
+    double c[JointLimitResidual::kNumResiduals];
+    JointLimitResidual(tb.u_min, tb.u_max, torque_penalty_.get()).Constraint(u0_.data(), c);
+    torque_penalty_->UpdateMultipliers(c);
+    max_torque_violation_ = std::max(
+        max_torque_violation_,
+        JointLimitResidual::PenaltyType::Violation(ConstraintKind::kInequality, c));
+    u = u.cwiseMax(tb.u_min).cwiseMin(tb.u_max);
+  }
   for (int i = 0; i < kNumJoints; ++i) {
     last_qdd_[i] = 2.0 * (q1_[i] - in.q(i) - tc * in.qd(i)) / (tc * tc);
   }
@@ -137,6 +158,9 @@ void RhcController::WriteSummaryFields(JsonWriter* json) const {
   json->Key("rhc_solves").Value(solves_);
   json->Key("rhc_max_iterations").Value(max_iterations_used_);
   json->Key("rhc_failed_solves").Value(failed_solves_);
+  json->Key("rhc_iteration_limit_hits").Value(iteration_limit_hits_);
+  json->Key("rhc_torque_bounds").Value(options_.torque_bounds_as_penalty ? "penalty" : "ceres");
+  json->Key("rhc_max_torque_bound_violation_nm").Value(max_torque_violation_);
   json->Key("rhc_endpoint_scale").Value(options_.endpoint_scale);
   json->Key("rhc_scale_by_torque_authority").Value(options_.scale_by_torque_authority);
   json->Key("rhc_sf").BeginArray();

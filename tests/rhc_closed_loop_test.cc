@@ -83,16 +83,51 @@ TEST_F(RhcClosedLoopTest, StartsWalkingFromRest) {
   EXPECT_NEAR(r.mean_speed_last_2s, 0.5, 0.05);
 }
 
-// E1, the paper's 40 N*s push on the perfect model, is the experiment our RHC
-// does not pass (README).  This pins down how it fails, the claim the README
-// makes: the pushed robot lands early, the impact map leaves the old stance
-// foot moving down (the model's lift-off assumption fails: an independent
-// check through BipedModel::Impact on the recorded pre-impact state), and the
-// swing foot then scuffs before it can clear the ground.  If the RHC learns
-// to survive E1, this test is to be replaced by E1's acceptance.
-TEST_F(RhcClosedLoopTest, FallsInE1WhereTheImpactMapsLiftOffFails) {
+// E1: the paper's 40 N*s push on the perfect model.  The robot survives and
+// returns to E0's own orbit: over 20 s, the last impacts' Poincare errors are
+// within 1e-2 of E0's over 20 s (E0's orbit wobbles between 0.454 and 0.459)
+// and the speed of the last 2 s within 5 % of E0's.  At 6 s (the issue's
+// run) it is not there yet: after the push it walks with short quick steps
+// for ~4 s (README).  Every solve converges.
+TEST_F(RhcClosedLoopTest, SurvivesTheFortyNewtonSecondPushAndReturnsToTheOrbit) {
+  options_.duration_s = 20.0;
+  const SimulationResult e0 = Run(RhcOptions());
+  ASSERT_FALSE(e0.fell);
+  ASSERT_GE(e0.impacts.size(), 3u);
+
   options_.impulse_ns = 40.0;
-  const SimulationResult r = Run(RhcOptions());
+  RhcController rhc(model_, gait_, RhcOptions());
+  const RobotState reference{gait_.nodes.front().q, gait_.nodes.front().qd};
+  const SimulationResult r = Simulate(options_, start_, reference, &rhc);
+  ASSERT_FALSE(r.fell) << FallReasonName(r.fall_reason) << " at " << r.fall_time_s << ": "
+                       << r.fall_detail;
+  EXPECT_EQ(rhc.iteration_limit_hits(), 0);
+  EXPECT_LT(rhc.max_dynamics_defect(), 1e-3);
+  EXPECT_LT(rhc.max_torque_bound_violation(), 1e-3);
+  ASSERT_GE(r.impacts.size(), 3u);
+  for (size_t k = r.impacts.size() - 3; k < r.impacts.size(); ++k) {
+    const size_t k0 = e0.impacts.size() - (r.impacts.size() - k);
+    EXPECT_NEAR(r.impacts[k].poincare_error, e0.impacts[k0].poincare_error, 1e-2)
+        << "impact " << k << " at " << r.impacts[k].t;
+  }
+  EXPECT_NEAR(r.mean_speed_last_2s, e0.mean_speed_last_2s, 0.05 * e0.mean_speed_last_2s);
+}
+
+// With the torque box as Ceres bounds and the solver stopped at 20
+// iterations (this project's earlier RHC), the same push is lost: the
+// solves after the push stall on the bounds, the applied torque leaves the
+// robot taking a short step whose impact leaves the old stance foot moving
+// down (the model's lift-off assumption fails: an independent check through
+// BipedModel::Impact on the recorded pre-impact state), and the swing foot
+// scuffs before it can clear the ground.
+TEST_F(RhcClosedLoopTest, WithStalledSolvesE1FallsWhereTheImpactMapsLiftOffFails) {
+  options_.impulse_ns = 40.0;
+  RhcOptions stalled;
+  stalled.torque_bounds_as_penalty = false;
+  stalled.max_iterations = 20;
+  stalled.function_tolerance = 1e-6;
+  stalled.use_nonmonotonic_steps = false;
+  const SimulationResult r = Run(stalled);
   ASSERT_TRUE(r.fell);
   EXPECT_EQ(r.fall_reason, FallReason::kScuffing);
   ASSERT_FALSE(r.impacts.empty());

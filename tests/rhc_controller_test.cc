@@ -134,5 +134,60 @@ TEST(RhcControllerTest, StiffEndpointLandsOnTheReference) {
   EXPECT_LT(rhc.last_dynamics_defect(), 1e-3);
 }
 
+// The state 10 ms into a push like E1's (40 N*s at the hip in mid-step): the
+// joint rates leave Table 2's box and the torques saturate.  With h = 1 the
+// problem is convex (linear dynamics in q(1), u(0) at the fixed x(t); convex
+// one-sided penalties), so a converged solve is the unique minimizer: the
+// default solve reaches it (checked against a far tighter, far longer solve)
+// with the dynamics kept.  The torque box as Ceres bounds does not get there
+// in 20 iterations (its projected steps crawl: the reason for the default;
+// RhcOptions::torque_bounds_as_penalty).
+ControllerInput PushedState(const BipedModel& model, const Gait& gait) {
+  const GaitNode& node = gait.nodes[25];
+  const Mat5<double> M = model.MassMatrix(node.q);
+  const Vec2<double> impulse(40.0, 0.0);
+  ControllerInput in;
+  in.q = node.q;
+  in.qd = node.qd + M.ldlt().solve(model.Jacobian(Point::kHip, node.q).transpose() * impulse);
+  return in;
+}
+
+TEST(RhcControllerTest, PushedStateSolveReachesTheMinimizer) {
+  const BipedModel model;
+  const Gait gait = PaperGait();
+  const ControllerInput in = PushedState(model, gait);
+  ASSERT_GT(in.qd.cwiseAbs().maxCoeff(), 5.0);  // outside the qd box
+
+  RhcController rhc(model, gait, RhcOptions());
+  const Vec5<double> u = rhc.Compute(in);
+  EXPECT_EQ(rhc.last_summary().termination_type, ceres::CONVERGENCE)
+      << rhc.last_summary().message;
+  EXPECT_LT(rhc.last_dynamics_defect(), 1e-2);
+
+  RhcOptions tight;
+  tight.function_tolerance = 1e-16;
+  tight.max_iterations = 5000;
+  tight.use_nonmonotonic_steps = false;
+  RhcController reference(model, gait, tight);
+  const Vec5<double> u_ref = reference.Compute(in);
+  EXPECT_LT((u - u_ref).cwiseAbs().maxCoeff(), 1e-2) << u.transpose() << " vs "
+                                                     << u_ref.transpose();
+  // Some torque is at its bound: the case the penalty is for.
+  const TorqueBounds bounds = TorqueBounds::Control();
+  EXPECT_TRUE(((u_ref - bounds.u_max).cwiseAbs().minCoeff() < 1e-3) ||
+              ((u_ref - bounds.u_min).cwiseAbs().minCoeff() < 1e-3))
+      << u_ref.transpose();
+  EXPECT_LT(rhc.max_torque_bound_violation(), 1e-2);
+
+  RhcOptions bounded;
+  bounded.torque_bounds_as_penalty = false;
+  bounded.max_iterations = 20;
+  RhcController ceres_bounds(model, gait, bounded);
+  const Vec5<double> u_bounded = ceres_bounds.Compute(in);
+  EXPECT_EQ(ceres_bounds.last_summary().termination_type, ceres::NO_CONVERGENCE);
+  EXPECT_GT(ceres_bounds.last_summary().final_cost, 1.01 * reference.last_summary().final_cost);
+  (void)u_bounded;
+}
+
 }  // namespace
 }  // namespace biped

@@ -85,6 +85,18 @@ DEFINE_double(rhc_dynamics_rho, biped::RhcOptions().dynamics_rho,
               "penalty weight of the RHC's dynamics defect (> 0)");
 DEFINE_double(rhc_bounds_rho, biped::RhcOptions().bounds_rho,
               "penalty weight of the RHC's q and qd boxes at the horizon's end (> 0)");
+DEFINE_string(rhc_torque_bounds, "penalty",
+              "how the RHC keeps |u1| <= 50, |ui| <= 500: penalty (an augmented-Lagrangian "
+              "residual, the applied torque clamped) | ceres (Ceres parameter bounds, whose "
+              "projected steps stall after a push; see README)");
+DEFINE_double(rhc_torque_rho, biped::RhcOptions().torque_rho,
+              "penalty weight of the RHC's torque box, --rhc_torque_bounds=penalty (> 0)");
+DEFINE_int32(rhc_max_iterations, biped::RhcOptions().max_iterations,
+             "Ceres iteration limit per RHC solve (>= 1); hits are counted in the summary");
+DEFINE_double(rhc_function_tolerance, biped::RhcOptions().function_tolerance,
+              "Ceres relative cost-change stop of an RHC solve (> 0)");
+DEFINE_bool(rhc_nonmonotonic_steps, biped::RhcOptions().use_nonmonotonic_steps,
+            "let an RHC solve take non-monotonic trust-region steps");
 
 namespace biped {
 namespace {
@@ -204,6 +216,23 @@ std::unique_ptr<Controller> MakeController(const std::string& name, const Gait& 
     if (!(options.dynamics_rho > 0) || !std::isfinite(options.dynamics_rho)) {
       tools::FlagError("rhc_dynamics_rho", "must be a finite number > 0");
     }
+    if (FLAGS_rhc_torque_bounds == "ceres") {
+      options.torque_bounds_as_penalty = false;
+    } else if (FLAGS_rhc_torque_bounds != "penalty") {
+      tools::FlagError("rhc_torque_bounds", "unknown setting '" + FLAGS_rhc_torque_bounds +
+                                                "' (valid: penalty, ceres)");
+    }
+    options.torque_rho = FLAGS_rhc_torque_rho;
+    if (!(options.torque_rho > 0) || !std::isfinite(options.torque_rho)) {
+      tools::FlagError("rhc_torque_rho", "must be a finite number > 0");
+    }
+    options.max_iterations = FLAGS_rhc_max_iterations;
+    if (options.max_iterations < 1) tools::FlagError("rhc_max_iterations", "must be >= 1");
+    options.function_tolerance = FLAGS_rhc_function_tolerance;
+    if (!(options.function_tolerance > 0) || !std::isfinite(options.function_tolerance)) {
+      tools::FlagError("rhc_function_tolerance", "must be a finite number > 0");
+    }
+    options.use_nonmonotonic_steps = FLAGS_rhc_nonmonotonic_steps;
     static const BipedModel controller_model;  // Table 1: the controller's model
     return std::make_unique<RhcController>(controller_model, gait, options);
   }

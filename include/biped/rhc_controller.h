@@ -4,7 +4,8 @@
 //   min over q(1), u(0) of
 //     phi(x(1)) + eps^0 L(x(0), u(0)) Tc,          phi = dx^T Sf dx (eq. 28-29)
 //   s.t. the dynamics (eq. 18, a penalty), Table 2's q and qd boxes at node 1
-//        (penalties), |u1| <= 50, |ui| <= 500 (Ceres bounds),
+//        (penalties), |u1| <= 50, |ui| <= 500 (penalties by default; Ceres
+//        bounds one option away: RhcOptions::torque_bounds_as_penalty),
 //
 // L the gait optimizer's Lagrangian (eq. 16) and xo the gait state nearest
 // the current one by the hip's position (GaitReference).  The torque applied
@@ -68,7 +69,30 @@ struct RhcOptions {
   // it does not, and the defect still vanishes while walking.
   double dynamics_rho = 1e4;
   double bounds_rho = 1e4;
-  int max_iterations = 20;
+  // |u1| <= 50, |ui| <= 500 as an augmented-Lagrangian penalty (the gait's
+  // JointLimitResidual on u(0), multipliers carried between steps like the
+  // dynamics'), not Ceres parameter bounds.  With h = 1 the problem is a
+  // convex piecewise quadratic in (q(1), u(0)), so every converged solve
+  // gives the same torque; but with u(0) on a Ceres bound the projected
+  // trust-region steps leave the dynamics valley (the dynamics penalty
+  // couples q(1) and u(0) with a 1e4-1e8 curvature ratio) and crawl
+  // (ceres-solver #187, as in the gait's q box).  Measured after E1's push:
+  // 2000 iterations with bounds do not converge, the torque applied was
+  // 20-iteration garbage with a 91 N*m dynamics defect, and the robot fell.
+  // With the penalty the same solves converge in <= 70 iterations.  The
+  // applied torque is clamped into the box (a violation of ~1e-6 N*m at
+  // most; reported as rhc_max_torque_bound_violation_nm).
+  bool torque_bounds_as_penalty = true;
+  double torque_rho = 1e4;
+  // A solve stops at a relative cost change of 1e-10: a looser stop
+  // (Ceres' 1e-6) leaves the torque off the unique minimizer by enough to
+  // change E1's outcome, and 1e-10 to 1e-14 agree on it (measured).
+  // Non-monotonic steps let Gauss-Newton change the active set of the
+  // one-sided penalties without the trust region collapsing: the same
+  // minimizer in 69 instead of ~250 iterations after E1's push.
+  int max_iterations = 100;
+  double function_tolerance = 1e-10;
+  bool use_nonmonotonic_steps = true;
 
   std::string Validate() const;
 };
@@ -88,6 +112,10 @@ class RhcController : public Controller {
   // ||M qdd + h - u||_inf at the last solution, N*m.
   double last_dynamics_defect() const { return last_defect_; }
   double max_dynamics_defect() const { return max_defect_; }
+  // Solves that stopped at max_iterations, and the largest amount by which a
+  // solution left the torque box before the clamp (N*m).
+  int iteration_limit_hits() const { return iteration_limit_hits_; }
+  double max_torque_bound_violation() const { return max_torque_violation_; }
   const RhcConstants& constants() const { return constants_; }
   const GaitReference& reference() const { return reference_; }
 
@@ -100,6 +128,7 @@ class RhcController : public Controller {
   std::unique_ptr<DynamicsResidual::PenaltyType> dynamics_penalty_;
   std::unique_ptr<JointRateBoundResidual::PenaltyType> rate_penalty_;
   std::unique_ptr<JointLimitResidual::PenaltyType> limit_penalty_;
+  std::unique_ptr<JointLimitResidual::PenaltyType> torque_penalty_;  // or null
   const DynamicsResidual* dynamics_ = nullptr;  // owned by the problem
   std::array<double, kNumJoints> q1_;
   std::array<double, kNumJoints> u0_;
@@ -112,6 +141,8 @@ class RhcController : public Controller {
   int solves_ = 0;
   int max_iterations_used_ = 0;
   int failed_solves_ = 0;
+  int iteration_limit_hits_ = 0;
+  double max_torque_violation_ = 0.0;
 };
 
 }  // namespace biped
