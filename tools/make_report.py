@@ -563,6 +563,22 @@ def observations_section(results, limits, gaits):
                "joint criterion, which the paper may not apply."))
     e0 = RunView(results, run_name("rhc", "E0", "pinned"))
     pe = e0.poincare()
+    pe1 = e1.poincare()
+    if not e1.fell and pe and pe1 and abs(pe1[-1] - pe[-1]) > 1e-2:
+        speed = e1.s["mean_speed_last_2s"].num()
+        notes.append(
+            f"E1 walks the 6 s but is not back on E0's orbit by then: its last Poincaré error "
+            f"is {pe1[-1]:.3f} against E0's {pe[-1]:.3f}, over {len(pe1)} impacts (E0: "
+            f"{len(pe)}), and the speed of its last 2 s is {speed:.3f} m/s "
+            f"({100 * (speed / 0.5 - 1):+.0f} % from 0.5).")
+    edge = limits.get(("rhc", "pinned", "impulse_ns"))
+    if edge is not None and not e1.fell and edge.first_fall is not None and \
+            edge.largest is not None and \
+            edge.first_fall < 1.05 * 40.0:
+        notes.append(
+            f"40 N·s is at the edge of what the RHC survives (pinned): the bisection's largest "
+            f"survived impulse is {g4(edge.largest)} N·s and it falls at "
+            f"{g4(edge.first_fall)} N·s.")
     if len(pe) >= 2 and pe[-1] > min(pe[1:]):
         notes.append(
             f"E0 (no push) does not converge to the gait: its Poincaré error goes "
