@@ -66,8 +66,9 @@ RhcController::RhcController(const BipedModel& model, const Gait& gait,
   if (options_.torque_bounds_as_penalty) {
     torque_penalty_ = std::make_unique<JointLimitResidual::PenaltyType>(
         ConstraintKind::kInequality, options_.torque_rho);
-    problem_->AddResidualBlock(JointLimitResidual::Create(tb.u_min, tb.u_max, torque_penalty_.get()),
-                               nullptr, u0_.data());
+    problem_->AddResidualBlock(
+        JointLimitResidual::Create(tb.u_min, tb.u_max, torque_penalty_.get()), nullptr,
+        u0_.data());
   } else {
     for (int i = 0; i < kNumJoints; ++i) {
       problem_->SetParameterLowerBound(u0_.data(), i, tb.u_min(i));

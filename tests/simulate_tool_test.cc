@@ -244,7 +244,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"--gait={gait} --controller=rhc --rhc_torque_bounds=soft", "--rhc_torque_bounds"},
         BadInput{"--gait={gait} --controller=rhc --rhc_torque_rho=0", "--rhc_torque_rho"},
         BadInput{"--gait={gait} --controller=rhc --rhc_max_iterations=0", "--rhc_max_iterations"},
-        BadInput{"--gait={gait} --controller=rhc --rhc_function_tolerance=-1", "--rhc_function_tolerance"},
+        BadInput{"--gait={gait} --controller=rhc --rhc_function_tolerance=-1",
+                 "--rhc_function_tolerance"},
         BadInput{"--gait={gait} --no_such_flag=1", "no_such_flag"},
         BadInput{"--gait={gait} --out_csv=/no/such/folder/run.csv", "--out_csv"},
         BadInput{"--gait=/no/such/gait.csv", "/no/such/gait.csv:0:"}));

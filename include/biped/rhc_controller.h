@@ -78,8 +78,8 @@ struct RhcOptions {
   // couples q(1) and u(0) with a 1e4-1e8 curvature ratio) and crawl
   // (ceres-solver #187, as in the gait's q box).  Measured after E1's push:
   // 2000 iterations with bounds do not converge, the torque applied was
-  // 20-iteration garbage with a 91 N*m dynamics defect, and the robot fell.
-  // With the penalty the same solves converge in <= 70 iterations.  The
+  // a 20-iteration iterate with a 91 N*m dynamics defect, and the robot fell.
+  // With the penalty the same solves converge in <= ~80 iterations.  The
   // applied torque is clamped into the box (a violation of ~1e-6 N*m at
   // most; reported as rhc_max_torque_bound_violation_nm).
   bool torque_bounds_as_penalty = true;
