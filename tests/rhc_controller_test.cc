@@ -183,10 +183,9 @@ TEST(RhcControllerTest, PushedStateSolveReachesTheMinimizer) {
   bounded.torque_bounds_as_penalty = false;
   bounded.max_iterations = 20;
   RhcController ceres_bounds(model, gait, bounded);
-  const Vec5<double> u_bounded = ceres_bounds.Compute(in);
+  ceres_bounds.Compute(in);
   EXPECT_EQ(ceres_bounds.last_summary().termination_type, ceres::NO_CONVERGENCE);
   EXPECT_GT(ceres_bounds.last_summary().final_cost, 1.01 * reference.last_summary().final_cost);
-  (void)u_bounded;
 }
 
 }  // namespace
