@@ -100,7 +100,7 @@ def make_results(folder):
             "summary": summary(**kw)}
 
     for contact in CONTACTS:
-        for controller in ("rhc", "rhc-paper"):
+        for controller in ("rhc", "rhc-tc10", "rhc-paper"):
             for case in ("E0", "E1", "E2", "E3"):
                 add(controller, case, contact, impulse_ns=40.0 if case in ("E1", "E2") else 0.0)
         add("rhc", "impulse17", contact, cost=RHC_COST_17, impulse_ns=17.0)
@@ -119,9 +119,10 @@ def make_results(folder):
         "experiments": {"E0": {}, "E1": {"impulse_ns": 40.0}, "E2": {"impulse_ns": 40.0},
                         "E3": {"start": "rest"}},
         "controllers": {"rhc": {"controller": "rhc"},
-                        "rhc-paper": {"controller": "rhc", "rhc_sf": "paper"},
+                        "rhc-tc10": {"controller": "rhc", "rhc_horizon_s": 0.01},
+                        "rhc-paper": {"controller": "rhc", "rhc_setting": "paper"},
                         "pd": {"controller": "pd"}},
-        "experiment_controllers": ["rhc", "rhc-paper"],
+        "experiment_controllers": ["rhc", "rhc-tc10", "rhc-paper"],
         "pd_cases": [["impulse_ns", 17.0], ["torso_mass_scale", 1.2]],
         "limit_ranges": {q: {"lo": 0.0, "hi": 60.0, "step": 5.0, "tolerance": 0.5}
                          for q in ("impulse_ns", "torso_mass_scale")},

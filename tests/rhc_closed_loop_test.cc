@@ -1,6 +1,9 @@
 // The receding horizon controller in the closed loop of the hybrid simulator
 // (the paper's §4 with the stance foot pinned, as its model has it), on the
 // gait with a 5 mm landing clearance (data/gait_vd0.5_landing5mm.csv).
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <string>
 
 #include "biped/gait.h"
@@ -37,30 +40,57 @@ class RhcClosedLoopTest : public ::testing::Test {
   double max_defect_ = 0.0;
 };
 
-// E0: no push, perfect model: the loop settles on an orbit near the gait.
+// E0's own orbit wobbles from impact to impact (by ~0.013 in the Poincare
+// error), so "on E0's orbit" is: each of the run's last two impacts within
+// 1e-2 of one of E0's last three.
+void ExpectOnTheOrbitOf(const SimulationResult& e0, const SimulationResult& r) {
+  ASSERT_GE(e0.impacts.size(), 3u);
+  ASSERT_GE(r.impacts.size(), 2u);
+  for (size_t k = r.impacts.size() - 2; k < r.impacts.size(); ++k) {
+    double nearest = std::numeric_limits<double>::infinity();
+    for (size_t j = e0.impacts.size() - 3; j < e0.impacts.size(); ++j) {
+      nearest = std::min(nearest, std::abs(r.impacts[k].poincare_error -
+                                           e0.impacts[j].poincare_error));
+    }
+    EXPECT_LT(nearest, 1e-2) << "impact " << k << " at " << r.impacts[k].t << ": "
+                             << r.impacts[k].poincare_error;
+  }
+}
+
+// E0: no push, perfect model: the loop settles on an orbit near the gait:
+// the post-impact posture within 0.03 rad of the gait's, the step within 1 %
+// and its period within 2 % of the gait's, the Poincare error settled (the
+// last four within 0.02 of each other).  It is near the gait, not on it: the
+// RHC's cost differs from the gait's, and with Tc = 30 ms it lands with the
+// swing leg's rates ~1 rad/s off the gait's (a Poincare error of ~1.35).
 TEST_F(RhcClosedLoopTest, WalksOnAnOrbitNearTheGait) {
   const SimulationResult r = Run(RhcOptions());
   ASSERT_FALSE(r.fell) << FallReasonName(r.fall_reason) << " at " << r.fall_time_s << ": "
                        << r.fall_detail;
   ASSERT_GE(r.impacts.size(), 6u);
-  // Near the gait (a distance in rad and rad/s; the RHC's own cost differs
-  // from the gait's, so not on it), and not drifting away.
-  for (size_t k = 1; k < r.impacts.size(); ++k) {
-    EXPECT_LT(r.impacts[k].poincare_error, 1.0) << "impact " << k;
+  const double step = r.impacts.back().step_length_m;
+  const double period = r.impacts.back().t - r.impacts[r.impacts.size() - 2].t;
+  EXPECT_LT((r.impacts.back().plus.q - gait_.nodes.front().q).cwiseAbs().maxCoeff(), 0.03);
+  EXPECT_NEAR(step, model_.Position(Point::kSwingFoot, gait_.nodes.back().q)(0), 0.01 * step);
+  EXPECT_NEAR(period, gait_.T, 0.02 * gait_.T);
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (size_t k = r.impacts.size() - 4; k < r.impacts.size(); ++k) {
+    lo = std::min(lo, r.impacts[k].poincare_error);
+    hi = std::max(hi, r.impacts[k].poincare_error);
   }
-  EXPECT_NEAR(r.mean_speed_last_2s, 0.5, 0.05);
+  EXPECT_LT(hi - lo, 0.02);
+  EXPECT_NEAR(r.mean_speed_last_2s, 0.5, 0.025);
   EXPECT_LT(max_defect_, 1e-6);  // the penalty keeps eq. 18
 }
 
-// A 10 N*s push at 2.21 s: survived, and back near E0's orbit.  (On the
-// perfect model our RHC's limit is 12-14 N*s, below the paper's 40; README.)
+// A 10 N*s push at 2.21 s: survived, and back on E0's orbit by 6 s.
 TEST_F(RhcClosedLoopTest, RecoversFromATenNewtonSecondPush) {
+  const SimulationResult e0 = Run(RhcOptions());
   options_.impulse_ns = 10.0;
   const SimulationResult r = Run(RhcOptions());
   ASSERT_FALSE(r.fell) << FallReasonName(r.fall_reason) << " at " << r.fall_time_s;
-  ASSERT_GE(r.impacts.size(), 5u);
-  EXPECT_LT(r.impacts.back().poincare_error, 1.0);
-  EXPECT_NEAR(r.mean_speed_last_2s, 0.5, 0.05);
+  ExpectOnTheOrbitOf(e0, r);
+  EXPECT_NEAR(r.mean_speed_last_2s, 0.5, 0.025);
 }
 
 // E2: the paper's 40 N*s push with the torso 50 % heavier than the model.
@@ -73,27 +103,24 @@ TEST_F(RhcClosedLoopTest, SurvivesThePushWithTheHeavyTorso) {
   EXPECT_NEAR(r.mean_speed_last_2s, 0.5, 0.05);
 }
 
-// E3: from rest (q = 0, qd = 0) it starts walking.
+// E3: from rest (q = 0, qd = 0) it starts walking and is on E0's orbit by
+// 6 s.
 TEST_F(RhcClosedLoopTest, StartsWalkingFromRest) {
+  const SimulationResult e0 = Run(RhcOptions());
   start_.state = RobotState();
   const SimulationResult r = Run(RhcOptions());
   ASSERT_FALSE(r.fell) << FallReasonName(r.fall_reason) << " at " << r.fall_time_s;
   EXPECT_GE(r.impacts.size(), 5u);
-  EXPECT_LT(r.impacts.back().poincare_error, 1.0);
-  EXPECT_NEAR(r.mean_speed_last_2s, 0.5, 0.05);
+  ExpectOnTheOrbitOf(e0, r);
+  EXPECT_NEAR(r.mean_speed_last_2s, 0.5, 0.025);
 }
 
-// E1: the paper's 40 N*s push on the perfect model.  The robot survives and
-// returns to E0's own orbit: over 20 s, the last impacts' Poincare errors are
-// within 1e-2 of E0's over 20 s (E0's orbit wobbles between 0.454 and 0.459)
-// and the speed of the last 2 s within 5 % of E0's.  At 6 s (the issue's
-// run) it is not there yet: after the push it walks with short quick steps
-// for ~4 s (README).  Every solve converges.
+// E1, the acceptance: the paper's 40 N*s push on the perfect model,
+// 6 s.  No fall; back on E0's orbit; the speed of the last 2 s within 5 % of
+// 0.5 m/s; every solve converged with the dynamics kept.
 TEST_F(RhcClosedLoopTest, SurvivesTheFortyNewtonSecondPushAndReturnsToTheOrbit) {
-  options_.duration_s = 20.0;
   const SimulationResult e0 = Run(RhcOptions());
   ASSERT_FALSE(e0.fell);
-  ASSERT_GE(e0.impacts.size(), 3u);
 
   options_.impulse_ns = 40.0;
   RhcController rhc(model_, gait_, RhcOptions());
@@ -104,17 +131,31 @@ TEST_F(RhcClosedLoopTest, SurvivesTheFortyNewtonSecondPushAndReturnsToTheOrbit) 
   EXPECT_EQ(rhc.iteration_limit_hits(), 0);
   EXPECT_LT(rhc.max_dynamics_defect(), 1e-3);
   EXPECT_LT(rhc.max_torque_bound_violation(), 1e-3);
-  ASSERT_GE(r.impacts.size(), 3u);
-  for (size_t k = r.impacts.size() - 3; k < r.impacts.size(); ++k) {
-    const size_t k0 = e0.impacts.size() - (r.impacts.size() - k);
-    EXPECT_NEAR(r.impacts[k].poincare_error, e0.impacts[k0].poincare_error, 1e-2)
-        << "impact " << k << " at " << r.impacts[k].t;
-  }
-  EXPECT_NEAR(r.mean_speed_last_2s, e0.mean_speed_last_2s, 0.05 * e0.mean_speed_last_2s);
+  ExpectOnTheOrbitOf(e0, r);
+  EXPECT_NEAR(r.mean_speed_last_2s, 0.5, 0.025);
 }
 
-// With the torque box as Ceres bounds and the solver stopped at 20
-// iterations (this project's earlier RHC), the same push is lost: the
+// The paper's Tc = 10 ms with the working Sf (this project's earlier
+// default) survives E1 too, but walks ~4 s of quick short steps and is not
+// back on E0's orbit by 6 s; over 20 s it is (README).
+TEST_F(RhcClosedLoopTest, WithTheTenMillisecondHorizonE1RecoversOnlyAfterSixSeconds) {
+  RhcOptions tc10;
+  tc10.horizon_s = 0.01;
+  options_.duration_s = 20.0;
+  const SimulationResult e0 = Run(tc10);
+  options_.impulse_ns = 40.0;
+  options_.duration_s = 6.0;
+  const SimulationResult at6 = Run(tc10);
+  ASSERT_FALSE(at6.fell) << FallReasonName(at6.fall_reason) << " at " << at6.fall_time_s;
+  EXPECT_GT(at6.impacts.back().poincare_error, e0.impacts.back().poincare_error + 0.5);
+  options_.duration_s = 20.0;
+  const SimulationResult r = Run(tc10);
+  ASSERT_FALSE(r.fell) << FallReasonName(r.fall_reason) << " at " << r.fall_time_s;
+  ExpectOnTheOrbitOf(e0, r);
+}
+
+// With Tc = 10 ms, the torque box as Ceres bounds and the solver stopped at
+// 20 iterations (this project's first RHC), the same push is lost: the
 // solves after the push stall on the bounds, the applied torque leaves the
 // robot taking a short step whose impact leaves the old stance foot moving
 // down (the model's lift-off assumption fails: an independent check through
@@ -123,6 +164,7 @@ TEST_F(RhcClosedLoopTest, SurvivesTheFortyNewtonSecondPushAndReturnsToTheOrbit) 
 TEST_F(RhcClosedLoopTest, WithStalledSolvesE1FallsWhereTheImpactMapsLiftOffFails) {
   options_.impulse_ns = 40.0;
   RhcOptions stalled;
+  stalled.horizon_s = 0.01;
   stalled.torque_bounds_as_penalty = false;
   stalled.max_iterations = 20;
   stalled.function_tolerance = 1e-6;

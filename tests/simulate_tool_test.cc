@@ -164,10 +164,10 @@ TEST_F(SimulateToolTest, RhcIsTheDefaultAndReportsItsSolves) {
 }
 
 TEST_F(SimulateToolTest, RhcSettingIsValidated) {
-  const auto r = RunTool("simulate", "--rhc_sf=magic --gait=" + gait_path_ + Outputs());
+  const auto r = RunTool("simulate", "--rhc_setting=magic --gait=" + gait_path_ + Outputs());
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(testing::CountLines(r.err), 1) << r.err;
-  EXPECT_NE(r.err.find("--rhc_sf"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--rhc_setting"), std::string::npos) << r.err;
   EXPECT_FALSE(testing::FileExists(csv_path_));
   EXPECT_FALSE(testing::FileExists(json_path_));
 }

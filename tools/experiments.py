@@ -52,11 +52,12 @@ EXPERIMENTS = {
 }
 # Controllers by label: simulate flags.
 CONTROLLERS = {
-    "rhc": {"controller": "rhc"},                           # the working setting
-    "rhc-paper": {"controller": "rhc", "rhc_sf": "paper"},  # §4's Sf as printed
+    "rhc": {"controller": "rhc"},                                # the working setting
+    "rhc-tc10": {"controller": "rhc", "rhc_horizon_s": 0.01},    # working Sf, §4's Tc
+    "rhc-paper": {"controller": "rhc", "rhc_setting": "paper"},  # §4's Tc and Sf
     "pd": {"controller": "pd"},                             # §4.4, feedforward, 10 ms
 }
-EXPERIMENT_CONTROLLERS = ("rhc", "rhc-paper")
+EXPERIMENT_CONTROLLERS = ("rhc", "rhc-tc10", "rhc-paper")
 # §4.4's PD runs (and the RHC at the two cost-comparison points).
 PD_CASES = [("impulse_ns", 0.0), ("impulse_ns", PD_COMPARISON_PUSH_NS), ("impulse_ns", 18.0),
             ("impulse_ns", PUSH_NS), ("torso_mass_scale", PD_COMPARISON_TORSO_SCALE),

@@ -54,7 +54,8 @@ EXPERIMENT_TEXT = {
 }
 CONTROLLER_TEXT = {
     "rhc": "RHC, working setting (simulate's default)",
-    "rhc-paper": "RHC, the paper's literal Sf (`--rhc_sf=paper`)",
+    "rhc-tc10": "RHC, working Sf with the paper's Tc = 10 ms (`--rhc_horizon_s=0.01`)",
+    "rhc-paper": "RHC, the paper's literal Tc and Sf (`--rhc_setting=paper`)",
     "pd": "PD servo (Kp 1000, Kd 10, gait feedforward, 10 ms)",
 }
 CONTACT_TEXT = {"pinned": "pinned foot (the paper's model)",

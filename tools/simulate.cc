@@ -71,13 +71,15 @@ DEFINE_double(pd_kp, biped::PdGains().kp, "PD proportional gain, N*m/rad (§4.4:
 DEFINE_double(pd_kd, biped::PdGains().kd, "PD derivative gain, N*m*s/rad (§4.4: 10)");
 DEFINE_bool(pd_feedforward, biped::PdGains().feedforward,
             "add the gait's torque to the PD law");
-DEFINE_double(rhc_horizon_s, biped::RhcOptions().horizon_s, "RHC horizon Tc, s (§4: 0.01)");
-DEFINE_string(rhc_sf, "working",
-              "the RHC's endpoint weights: working (Sf of §4 times 1e4, the ankle's pair "
-              "times its torque authority 50/500) | paper (Sf of §4 as printed, which falls; "
-              "see README)");
+DEFINE_string(rhc_setting, "working",
+              "the RHC's horizon and endpoint weights: working (Tc = 30 ms, Sf of §4 times "
+              "1e4, the ankle's pair times its torque authority 50/500) | paper (Tc = 10 ms "
+              "and Sf of §4 as printed, which falls; see README)");
+DEFINE_double(rhc_horizon_s, -1,
+              "override the RHC horizon Tc, s (> 0); default: the --rhc_setting's (working "
+              "0.03, §4's 0.01)");
 DEFINE_double(rhc_endpoint_scale, -1,
-              "override the factor on Sf (> 0); default: the --rhc_sf setting's");
+              "override the factor on Sf (> 0); default: the --rhc_setting's");
 DEFINE_string(rhc_endpoint_weights, "1,1,1,1,1,0.001,0.001,0.001,0.001,0.001",
               "the diagonal of the RHC's Sf before scaling (10 numbers >= 0: q1..q5, then "
               "qd1..qd5; §4's values by default)");
@@ -184,12 +186,15 @@ std::unique_ptr<Controller> MakeController(const std::string& name, const Gait& 
   }
   if (name == "rhc") {
     RhcOptions options;
-    if (FLAGS_rhc_sf == "paper") {
+    if (FLAGS_rhc_setting == "paper") {
       options = RhcOptions::PaperLiteral();
-    } else if (FLAGS_rhc_sf != "working") {
-      tools::FlagError("rhc_sf", "unknown setting '" + FLAGS_rhc_sf + "' (valid: working, paper)");
+    } else if (FLAGS_rhc_setting != "working") {
+      tools::FlagError("rhc_setting",
+                       "unknown setting '" + FLAGS_rhc_setting + "' (valid: working, paper)");
     }
-    options.horizon_s = FLAGS_rhc_horizon_s;
+    if (!gflags::GetCommandLineFlagInfoOrDie("rhc_horizon_s").is_default) {
+      options.horizon_s = FLAGS_rhc_horizon_s;
+    }
     if (!gflags::GetCommandLineFlagInfoOrDie("rhc_endpoint_scale").is_default) {
       options.endpoint_scale = FLAGS_rhc_endpoint_scale;
     }

@@ -30,7 +30,16 @@
 namespace biped {
 
 struct RhcOptions {
-  double horizon_s = 0.01;  // Tc
+  // Tc, the one interval's length; the control period stays the simulator's
+  // (10 ms).  §4 has 10 ms; the working setting looks 30 ms ahead.  With
+  // h = 1 the endpoint asks for the whole correction within Tc, so the torque
+  // it takes grows as 1/Tc^2: at 10 ms the converged RHC keeps the ankle at
+  // its 50 N*m bound in 147 of the 394 control steps after E1's push and
+  // walks ~4 s of quick short steps before it is back on E0's orbit (not
+  // within the 6 s); at 30 ms, 45 steps, and E1 is back on E0's orbit (to
+  // 1e-2) by 6 s.  Measured over Tc 20-40 ms x Sf scale 5e3-5e4 (README):
+  // E0-E3 walk in every cell from 25 ms with scale >= 1e4.
+  double horizon_s = 0.03;
   // The diagonal of Sf: §4's values, 1 on q and 1e-3 on qd ...
   std::array<double, 2 * kNumJoints> endpoint_weights = {1, 1, 1, 1, 1,
                                                          1e-3, 1e-3, 1e-3, 1e-3, 1e-3};
@@ -46,9 +55,10 @@ struct RhcOptions {
   // hard as the others makes the solution borrow knee torque to move it.
   double endpoint_scale = 1e4;
   bool scale_by_torque_authority = true;
-  // The paper's literal endpoint: Sf as printed in §4.
+  // The paper's literal setting: Tc = 10 ms and Sf as printed in §4.
   static RhcOptions PaperLiteral() {
     RhcOptions o;
+    o.horizon_s = 0.01;
     o.endpoint_scale = 1.0;
     o.scale_by_torque_authority = false;
     return o;
