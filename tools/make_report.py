@@ -588,7 +588,7 @@ def observations_section(results, limits, gaits):
             "the other runs are compared with.")
     literal = [RunView(results, run_name("rhc-paper", e, "pinned")) for e in EXPERIMENT_IDS]
     if all(r.fell for r in literal):
-        notes.append("The paper's literal Sf falls in every experiment: " + "; ".join(
+        notes.append("The paper's literal setting (Tc = 10 ms, §4's Sf) falls in every experiment: " + "; ".join(
             f"{e} {r.fall_text()}" for e, r in zip(EXPERIMENT_IDS, literal)) + ".")
     e1u = RunView(results, run_name("rhc", "E1", "unilateral"))
     min_f1v_push = e1.s["min_f1v_push"].num_or_none()
