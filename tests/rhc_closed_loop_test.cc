@@ -30,6 +30,8 @@ class RhcClosedLoopTest : public ::testing::Test {
     const RobotState reference{gait_.nodes.front().q, gait_.nodes.front().qd};
     SimulationResult result = Simulate(options_, start_, reference, &rhc);
     max_defect_ = rhc.max_dynamics_defect();
+    iteration_limit_hits_ = rhc.iteration_limit_hits();
+    max_torque_violation_ = rhc.max_torque_bound_violation();
     return result;
   }
 
@@ -38,6 +40,8 @@ class RhcClosedLoopTest : public ::testing::Test {
   SimulationOptions options_;
   InitialState start_;
   double max_defect_ = 0.0;
+  int iteration_limit_hits_ = 0;
+  double max_torque_violation_ = 0.0;
 };
 
 // E0's own orbit wobbles from impact to impact (by ~0.013 in the Poincare
@@ -123,14 +127,12 @@ TEST_F(RhcClosedLoopTest, SurvivesTheFortyNewtonSecondPushAndReturnsToTheOrbit) 
   ASSERT_FALSE(e0.fell);
 
   options_.impulse_ns = 40.0;
-  RhcController rhc(model_, gait_, RhcOptions());
-  const RobotState reference{gait_.nodes.front().q, gait_.nodes.front().qd};
-  const SimulationResult r = Simulate(options_, start_, reference, &rhc);
+  const SimulationResult r = Run(RhcOptions());
   ASSERT_FALSE(r.fell) << FallReasonName(r.fall_reason) << " at " << r.fall_time_s << ": "
                        << r.fall_detail;
-  EXPECT_EQ(rhc.iteration_limit_hits(), 0);
-  EXPECT_LT(rhc.max_dynamics_defect(), 1e-3);
-  EXPECT_LT(rhc.max_torque_bound_violation(), 1e-3);
+  EXPECT_EQ(iteration_limit_hits_, 0);
+  EXPECT_LT(max_defect_, 1e-3);
+  EXPECT_LT(max_torque_violation_, 1e-3);
   ExpectOnTheOrbitOf(e0, r);
   EXPECT_NEAR(r.mean_speed_last_2s, 0.5, 0.025);
 }

@@ -53,7 +53,7 @@ EXPERIMENT_TEXT = {
     "E3": "start at rest (q = 0, q̇ = 0)",
 }
 CONTROLLER_TEXT = {
-    "rhc": "RHC, working setting (simulate's default)",
+    "rhc": "RHC, working setting (Tc = 30 ms, simulate's default)",
     "rhc-tc10": "RHC, working Sf with the paper's Tc = 10 ms (`--rhc_horizon_s=0.01`)",
     "rhc-paper": "RHC, the paper's literal Tc and Sf (`--rhc_setting=paper`)",
     "pd": "PD servo (Kp 1000, Kd 10, gait feedforward, 10 ms)",
