@@ -185,6 +185,13 @@ std::unique_ptr<Controller> MakeController(const std::string& name, const Gait& 
     return std::make_unique<PdController>(gait, gains);
   }
   if (name == "rhc") {
+    // A flag's value that must be a finite number > 0.
+    auto positive = [](const char* flag, double value) {
+      if (!(value > 0) || !std::isfinite(value)) {
+        tools::FlagError(flag, "must be a finite number > 0");
+      }
+      return value;
+    };
     RhcOptions options;
     if (FLAGS_rhc_setting == "paper") {
       options = RhcOptions::PaperLiteral();
@@ -193,12 +200,12 @@ std::unique_ptr<Controller> MakeController(const std::string& name, const Gait& 
                        "unknown setting '" + FLAGS_rhc_setting + "' (valid: working, paper)");
     }
     if (!gflags::GetCommandLineFlagInfoOrDie("rhc_horizon_s").is_default) {
-      options.horizon_s = FLAGS_rhc_horizon_s;
+      options.horizon_s = positive("rhc_horizon_s", FLAGS_rhc_horizon_s);
     }
     if (!gflags::GetCommandLineFlagInfoOrDie("rhc_endpoint_scale").is_default) {
-      options.endpoint_scale = FLAGS_rhc_endpoint_scale;
+      options.endpoint_scale = positive("rhc_endpoint_scale", FLAGS_rhc_endpoint_scale);
     }
-    options.dynamics_rho = FLAGS_rhc_dynamics_rho;
+    options.dynamics_rho = positive("rhc_dynamics_rho", FLAGS_rhc_dynamics_rho);
     std::vector<double> weights;
     std::string why;
     if (!tools::ParseFiniteList(FLAGS_rhc_endpoint_weights, 2 * kNumJoints, &weights, &why)) {
@@ -208,35 +215,18 @@ std::unique_ptr<Controller> MakeController(const std::string& name, const Gait& 
       if (weights[i] < 0) tools::FlagError("rhc_endpoint_weights", "weights must be >= 0");
       options.endpoint_weights[i] = weights[i];
     }
-    options.bounds_rho = FLAGS_rhc_bounds_rho;
-    if (!(options.bounds_rho > 0) || !std::isfinite(options.bounds_rho)) {
-      tools::FlagError("rhc_bounds_rho", "must be a finite number > 0");
-    }
-    if (!(options.horizon_s > 0) || !std::isfinite(options.horizon_s)) {
-      tools::FlagError("rhc_horizon_s", "must be a finite number > 0");
-    }
-    if (!(options.endpoint_scale > 0) || !std::isfinite(options.endpoint_scale)) {
-      tools::FlagError("rhc_endpoint_scale", "must be a finite number > 0");
-    }
-    if (!(options.dynamics_rho > 0) || !std::isfinite(options.dynamics_rho)) {
-      tools::FlagError("rhc_dynamics_rho", "must be a finite number > 0");
-    }
+    options.bounds_rho = positive("rhc_bounds_rho", FLAGS_rhc_bounds_rho);
     if (FLAGS_rhc_torque_bounds == "ceres") {
       options.torque_bounds_as_penalty = false;
     } else if (FLAGS_rhc_torque_bounds != "penalty") {
       tools::FlagError("rhc_torque_bounds", "unknown setting '" + FLAGS_rhc_torque_bounds +
                                                 "' (valid: penalty, ceres)");
     }
-    options.torque_rho = FLAGS_rhc_torque_rho;
-    if (!(options.torque_rho > 0) || !std::isfinite(options.torque_rho)) {
-      tools::FlagError("rhc_torque_rho", "must be a finite number > 0");
-    }
+    options.torque_rho = positive("rhc_torque_rho", FLAGS_rhc_torque_rho);
     options.max_iterations = FLAGS_rhc_max_iterations;
     if (options.max_iterations < 1) tools::FlagError("rhc_max_iterations", "must be >= 1");
-    options.function_tolerance = FLAGS_rhc_function_tolerance;
-    if (!(options.function_tolerance > 0) || !std::isfinite(options.function_tolerance)) {
-      tools::FlagError("rhc_function_tolerance", "must be a finite number > 0");
-    }
+    options.function_tolerance =
+        positive("rhc_function_tolerance", FLAGS_rhc_function_tolerance);
     options.use_nonmonotonic_steps = FLAGS_rhc_nonmonotonic_steps;
     static const BipedModel controller_model;  // Table 1: the controller's model
     return std::make_unique<RhcController>(controller_model, gait, options);
