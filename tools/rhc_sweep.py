@@ -1,10 +1,10 @@
 #!/usr/bin/python3
 """The RHC's E0-E3 (pinned foot, 6 s, the landing-clearance gait) over a grid of
-horizons Tc (h = 1, control still every 10 ms) and endpoint scales (Sf = scale
-times §4's diagonal, the ankle's pair times its torque authority), judged by
-the issue's criteria.
+horizons Tc (h = 1, control still every 10 ms), endpoint scales and q-dot weights
+(Sf = scale * diag(1,1,1,1,1, w,w,w,w,w), the ankle's pair times its torque
+authority, as in the working setting), judged by the issue's criteria.
 
-One line per (Tc, scale), one cell per experiment:
+One line per (Tc, scale, w), one cell per experiment:
   F<t>   fell at t s
   PASS   walked, on E0's orbit (each of the last two impacts' Poincare errors within 1e-2
          of one of E0's last three, as tests/rhc_closed_loop_test.cc has it; E0 itself:
@@ -13,8 +13,9 @@ One line per (Tc, scale), one cell per experiment:
 followed by the last Poincare error (pe), the speed (v) and the RHC's most Gauss-Newton
 iterations in one solve (it).
 
-  tools/rhc_horizon_sweep.py                                 # the README's grid
-  tools/rhc_horizon_sweep.py --horizons=0.01,0.03 --scales=1e4 --jobs=2
+  tools/rhc_sweep.py                       # the README's horizon x scale grid (w = 1e-3, §4's)
+  tools/rhc_sweep.py --horizons=0.03 --scales=3e3,1e4,3e4,1e5 \
+      --qd_weights=1e-3,1e-2,3e-2,1e-1     # the README's scale x q-dot weight grid
 
 Needs build/tools/simulate (tools/build.sh).  Outputs go to a temporary directory.
 """
@@ -33,7 +34,7 @@ EXPERIMENTS = {"E0": [], "E1": ["--impulse_ns=40"],
 
 
 def flag_error(flag, why):
-    print(f"rhc_horizon_sweep: --{flag}: {why}", file=sys.stderr)
+    print(f"rhc_sweep: --{flag}: {why}", file=sys.stderr)
     sys.exit(2)
 
 
@@ -55,11 +56,12 @@ def on_orbit(e0, run):
         min(abs(pe - ref) for ref in reference) <= 1e-2 for pe in last)
 
 
-def run(simulate, gait, work, tc, scale, experiment):
-    out = os.path.join(work, f"{tc:g}_{scale:g}_{experiment}.json")
+def run(simulate, gait, work, tc, scale, w, experiment):
+    out = os.path.join(work, f"{tc:g}_{scale:g}_{w:g}_{experiment}.json")
+    weights = ",".join(["1"] * 5 + [f"{w:g}"] * 5)
     cmd = [simulate, "--controller=rhc", "--contact=pinned", "--duration_s=6", f"--gait={gait}",
            f"--rhc_horizon_s={tc:g}", f"--rhc_endpoint_scale={scale:g}",
-           f"--summary_json={out}"] + EXPERIMENTS[experiment]
+           f"--rhc_endpoint_weights={weights}", f"--summary_json={out}"] + EXPERIMENTS[experiment]
     done = subprocess.run(cmd, capture_output=True, text=True)
     if done.returncode != 0:
         raise RuntimeError(f"{' '.join(cmd)}: exit {done.returncode}: {done.stderr.strip()}")
@@ -83,32 +85,36 @@ def main():
                         help="Tc values, s (comma-separated)")
     parser.add_argument("--scales", default="5e3,1e4,2e4,4e4",
                         help="endpoint scales (comma-separated)")
+    parser.add_argument("--qd_weights", default="1e-3",
+                        help="q-dot weights w of Sf (comma-separated; §4: 1e-3)")
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
                         help="simulations at a time")
     parser.add_argument("--build_dir", default=os.path.join(ROOT, "build"))
     args = parser.parse_args()
     horizons = positive_list("horizons", args.horizons)
     scales = positive_list("scales", args.scales)
+    qd_weights = positive_list("qd_weights", args.qd_weights)
     if args.jobs < 1:
         flag_error("jobs", "must be >= 1")
     simulate = os.path.join(args.build_dir, "tools", "simulate")
     if not os.access(simulate, os.X_OK):
-        print(f"rhc_horizon_sweep: {simulate} missing: run tools/build.sh", file=sys.stderr)
+        print(f"rhc_sweep: {simulate} missing: run tools/build.sh", file=sys.stderr)
         sys.exit(2)
     gait = os.path.join(ROOT, "data", "gait_vd0.5_landing5mm.csv")
 
     with tempfile.TemporaryDirectory() as work, \
             concurrent.futures.ThreadPoolExecutor(args.jobs) as pool:
         futures = {key: pool.submit(run, simulate, gait, work, *key)
-                   for key in itertools.product(horizons, scales, EXPERIMENTS)}
-        print(f"{'Tc':<6} {'scale':<6} " + " | ".join(f"{e:<26}" for e in EXPERIMENTS))
-        for tc, scale in itertools.product(horizons, scales):
+                   for key in itertools.product(horizons, scales, qd_weights, EXPERIMENTS)}
+        print(f"{'Tc':<6} {'scale':<6} {'w':<6} " +
+              " | ".join(f"{e:<26}" for e in EXPERIMENTS))
+        for tc, scale, w in itertools.product(horizons, scales, qd_weights):
             try:
-                results = {e: futures[(tc, scale, e)].result() for e in EXPERIMENTS}
+                results = {e: futures[(tc, scale, w, e)].result() for e in EXPERIMENTS}
             except RuntimeError as error:
-                print(f"rhc_horizon_sweep: {error}", file=sys.stderr)
+                print(f"rhc_sweep: {error}", file=sys.stderr)
                 sys.exit(1)
-            print(f"{tc:<6g} {scale:<6g} " +
+            print(f"{tc:<6g} {scale:<6g} {w:<6g} " +
                   " | ".join(f"{cell(results[e], results['E0']):<26}" for e in EXPERIMENTS),
                   flush=True)
 
