@@ -20,12 +20,12 @@ import unittest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TOOLS = os.path.join(ROOT, "tools")
-sys.path.insert(0, TOOLS)
+sys.path.insert(0, os.path.join(TOOLS, "experiments"))
 sys.path.insert(0, os.path.join(TOOLS, "plotting"))
 import biped_plot  # noqa: E402
 import experiments  # noqa: E402
 
-MAKE_REPORT = os.path.join(TOOLS, "make_report.py")
+MAKE_REPORT = os.path.join(TOOLS, "experiments", "make_report.py")
 
 
 def take_flag(name):

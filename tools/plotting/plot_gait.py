@@ -8,7 +8,7 @@ import argparse
 import os
 import sys
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "plotting"))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import biped_plot  # noqa: E402
 
 import matplotlib  # noqa: E402

@@ -29,7 +29,7 @@ import sys
 import threading
 import time
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "plotting"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "plotting"))
 import biped_plot  # noqa: E402
 
 # --- The protocol (the report's; keep REPORT.md's wording in make_report.py) --

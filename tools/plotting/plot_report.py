@@ -21,7 +21,7 @@ import os
 import sys
 import time
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "plotting"))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import biped_plot  # noqa: E402
 import plot_gait  # noqa: E402
 

@@ -3,15 +3,15 @@
 # builds in Release, runs the whole suite; then builds the suite again with
 # AddressSanitizer and UndefinedBehaviorSanitizer and runs it once more.
 set -euo pipefail
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-"$root/tools/install_deps.sh"
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+"$root/tools/scripts/install_deps.sh"
 
 echo "== Release build and tests" >&2
-BUILD_DIR="$root/build" "$root/tools/build.sh"
+BUILD_DIR="$root/build" "$root/tools/scripts/build.sh"
 (cd "$root/build" && ctest --output-on-failure -j"$(nproc)")
 
 echo "== AddressSanitizer + UndefinedBehaviorSanitizer build and tests" >&2
-BUILD_DIR="$root/build-sanitize" "$root/tools/build.sh" -DBIPED_SANITIZE=ON \
+BUILD_DIR="$root/build-sanitize" "$root/tools/scripts/build.sh" -DBIPED_SANITIZE=ON \
   -DBIPED_BUILD_BENCHMARKS=OFF
 (cd "$root/build-sanitize" && ASAN_OPTIONS=detect_leaks=1 \
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \

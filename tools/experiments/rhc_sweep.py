@@ -28,7 +28,7 @@ import subprocess
 import sys
 import tempfile
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 EXPERIMENTS = {"E0": [], "E1": ["--impulse_ns=40"],
                "E2": ["--impulse_ns=40", "--torso_mass_scale=1.5"], "E3": ["--start=rest"]}
 

@@ -5,28 +5,28 @@
 # every figure (tools/plot_report.py) and writes report/REPORT.md
 # (tools/make_report.py).  Prints the wall time of the job after the build.
 #
-#   tools/reproduce.sh            # JOBS=n to change the parallel simulations (default: nproc)
+#   tools/scripts/reproduce.sh            # JOBS=n to change the parallel simulations (default: nproc)
 set -euo pipefail
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 cd "$root"
 python=/usr/bin/python3  # Debian's, with python3-matplotlib (see install_deps.sh)
 jobs="${JOBS:-$(nproc)}"
 runs_dir=build/reproduction
 
-"$root/tools/install_deps.sh"
+"$root/tools/scripts/install_deps.sh"
 echo "== Release build" >&2
-BUILD_DIR="$root/build" "$root/tools/build.sh"
+BUILD_DIR="$root/build" "$root/tools/scripts/build.sh"
 
 started_at="$(date +%s.%N)"
 elapsed() { awk -v a="$started_at" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }'; }
 
 echo "== Gaits and experiments ($jobs parallel simulations)" >&2
-"$python" tools/experiments.py --jobs="$jobs" reproduce --build_dir=build \
+"$python" tools/experiments/experiments.py --jobs="$jobs" reproduce --build_dir=build \
   --gait_flags=data/paper_gait.flags --out_dir="$runs_dir" --report_dir=report
 echo "== Figures ($(elapsed) s so far)" >&2
-"$python" tools/plot_report.py --jobs="$jobs" --results=report/results.json \
+"$python" tools/plotting/plot_report.py --jobs="$jobs" --results=report/results.json \
   --runs_dir="$runs_dir/runs" --out_dir=report/figures
 echo "== Report ($(elapsed) s so far)" >&2
-"$python" tools/make_report.py --results=report/results.json \
+"$python" tools/experiments/make_report.py --results=report/results.json \
   --figures=report/figures/figures.json --out=report/REPORT.md --job_started_at="$started_at"
 echo "== Done: report/REPORT.md; the job after the build took $(elapsed) s" >&2
