@@ -7,7 +7,7 @@
 //   qdd(j)      = (qd(j + 1/2) - qd(j - 1/2)) / dt
 //               = (q(j+1) - 2 q(j) + q(j-1)) / dt^2                   (14)
 //
-// The last node has no q(N+1); CONVENTIONS.md forms its velocity from the
+// The last node has no q(N+1); docs/conventions.md forms its velocity from the
 // trajectory itself by the second-order backward difference
 //
 //   qd(N) = (3 q(N) - 4 q(N-1) + q(N-2)) / (2 dt).
@@ -44,7 +44,7 @@ Vec5<T> CentralVelocity(const T* q_prev, const T* q_next, const T& dt) {
   return qd;
 }
 
-// The last node's velocity (CONVENTIONS.md).
+// The last node's velocity (docs/conventions.md).
 template <typename T>
 Vec5<T> BackwardVelocity(const T* q_back2, const T* q_back1, const T* q, const T& dt) {
   Vec5<T> qd;

@@ -3,7 +3,7 @@
 //   phi = dx^T Sf dx,   dx = x(h) - xo(t' + Tc),   r = sqrt(Sf) dx,
 //
 // Sf diagonal.  With h = 1, x(1) = (q(1), qd(1)) and qd(1) the backward
-// difference of the trajectory (CONVENTIONS.md's rule for a last node):
+// difference of the trajectory (docs/conventions.md's rule for a last node):
 //
 //   qd(1) = (3 q(1) - 4 q(0) + q(-1)) / (2 Tc) = 2 (q(1) - q(t)) / Tc - qd(t),
 //

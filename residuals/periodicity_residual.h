@@ -6,7 +6,7 @@
 // with qd(0) = (q(1) - q(-1)) / (2 dt) by eq. 13 (q(-1) is the ghost node
 // eq. 13 needs at j = 0; this constraint is what ties it down) and
 // qd(N) = (3 q(N) - 4 q(N-1) + q(N-2)) / (2 dt), the backward difference of
-// the trajectory itself (CONVENTIONS.md): nothing free enters qd(N).
+// the trajectory itself (docs/conventions.md): nothing free enters qd(N).
 //
 // Parameters: q(-1), q(0), q(1), q(N-2), q(N-1), q(N) [5 each], T [1].
 // Residuals: 10 (q in rad, then qd in rad/s).

@@ -5,7 +5,7 @@
 //
 // p2v the swing foot's height (Fig. 1).  h_min = 0.05 m at j = N/2 is the
 // foot clearance of eq. 24; h_min = 0 at the other interior nodes keeps the
-// foot out of the ground (CONVENTIONS.md: eq. 24 alone lets the optimum put
+// foot out of the ground (docs/conventions.md: eq. 24 alone lets the optimum put
 // the foot through the ground).
 //
 // Parameters: q(j) [5].  Residuals: 1.

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "biped/io.h"
@@ -211,6 +212,17 @@ std::string FormatGait(const Gait& gait) {
 
 bool WriteGaitFile(const std::string& path, const Gait& gait, std::string* error) {
   return WriteFileAtomically(path, FormatGait(gait), error);
+}
+
+LowestSwingFoot FindLowestSwingFoot(const BipedModel& model, const Gait& gait) {
+  CHECK_GE(gait.N, 2);
+  LowestSwingFoot lowest;
+  lowest.height_m = std::numeric_limits<double>::infinity();
+  for (int j = 1; j < gait.N; ++j) {
+    const double height = model.Position(Point::kSwingFoot, gait.nodes[j].q)(1);
+    if (height < lowest.height_m) lowest = {height, j};
+  }
+  return lowest;
 }
 
 double GaitPeriodicityError(const BipedModel& model, const Gait& gait) {

@@ -610,7 +610,7 @@ Gait GaitProblem::ToGait() const {
       CentralDerivatives(Q(j - 1), Q(j), Q(j + 1), dt, &node.qd, &node.qdd);
       node.u = ToVec5(U(j));
     } else {
-      // Row N: the backward differences of the trajectory (CONVENTIONS.md);
+      // Row N: the backward differences of the trajectory (docs/conventions.md);
       // u(N) repeats u(0), the gait being periodic.
       node.qd = BackwardVelocity(Q(n - 2), Q(n - 1), Q(n), dt);
       node.qdd = (ToVec5(Q(n)) - 2.0 * ToVec5(Q(n - 1)) + ToVec5(Q(n - 2))) / (dt * dt);

@@ -48,7 +48,7 @@ BipedModel::BipedModel(const ModelParameters& parameters)
   const double lt = thigh.length_m;
 
   // Stance-leg links and the torso point up the chain, swing-leg links down
-  // (CONVENTIONS.md), so e.g. swing foot = lc e1 + lt e2 - lt e4 - lc e5.
+  // (docs/conventions.md), so e.g. swing foot = lc e1 + lt e2 - lt e4 - lc e5.
   using Row = std::array<double, kNumJoints>;
   auto set = [this](Point p, const Row& row) {
     point_coeff_[static_cast<int>(p)] = row;

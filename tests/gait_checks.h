@@ -33,7 +33,7 @@ inline void ExpectGaitObeysTheModel(const Gait& gait, const Vec5<double>& qf,
   const Vec2<double> none(0.0, 0.0);
 
   // The derivatives the file states are the optimizer's (eq. 13-14 and the
-  // end rows of CONVENTIONS.md).
+  // end rows of docs/conventions.md).
   for (int j = 1; j < n; ++j) {
     const Vec5<double> qd = (x[j + 1].q - x[j - 1].q) / (2 * dt);
     const Vec5<double> qdd = (x[j + 1].q - 2 * x[j].q + x[j - 1].q) / (dt * dt);

@@ -1,4 +1,4 @@
-// inspect_model's command-line contract (CONVENTIONS.md).
+// inspect_model's command-line contract (docs/conventions.md).
 #include <cctype>
 #include <cmath>
 #include <ostream>

@@ -1,4 +1,4 @@
-// The simulate tool's command-line contract (CONVENTIONS.md): flags and
+// The simulate tool's command-line contract (docs/conventions.md): flags and
 // defaults, the time series and the summary, and what bad input gets.
 #include <unistd.h>
 

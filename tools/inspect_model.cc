@@ -17,7 +17,7 @@
 #include "tool_common.h"
 
 DEFINE_string(q, "qf",
-              "joint angles q1..q5 (rad, relative, CONVENTIONS.md) as a,b,c,d,e, "
+              "joint angles q1..q5 (rad, relative, docs/conventions.md) as a,b,c,d,e, "
               "or 'qf' for the paper's pre-impact posture (Table 2, projected "
               "onto the ground) or 'zero' for the upright posture");
 DEFINE_string(qd, "0,0,0,0,0", "joint rates qd1..qd5 (rad/s) as a,b,c,d,e");

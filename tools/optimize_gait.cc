@@ -42,7 +42,7 @@ DEFINE_string(u_max, "0,500,500,500,500", "upper torque bounds u1..u5 (N*m)");
 DEFINE_double(clearance_m, 0.05, "foot clearance p2v(N/2) (m, eq. 24)");
 DEFINE_double(landing_clearance_m, 0.0,
               "least swing-foot height at the nodes N/2 < j < N (m, >= 0); 0: only above "
-              "the ground, as CONVENTIONS.md requires");
+              "the ground, as docs/conventions.md requires");
 DEFINE_double(T_min_s, 0.2, "lower bound of the step duration T (s, > 0)");
 DEFINE_double(T_max_s, 3.0, "upper bound of the step duration T (s)");
 
@@ -69,7 +69,7 @@ DEFINE_double(perturb_u_nm, 10.0, "perturbation of every u(j) (uniform, +- N*m)"
 DEFINE_double(perturb_t_fraction, 0.1, "perturbation of T (uniform, +- fraction)");
 
 // Output.
-DEFINE_string(out, "", "gait file to write (CONVENTIONS.md); empty: write nothing");
+DEFINE_string(out, "", "gait file to write (docs/conventions.md); empty: write nothing");
 DEFINE_bool(full_report, false, "print Ceres' FullReport of the last stage");
 DEFINE_bool(progress, false, "print Ceres' per-iteration table of every stage");
 
@@ -254,6 +254,9 @@ int Run() {
     gait.SetHeader("clearance_m", FormatDouble(options.clearance_m));
     gait.SetHeader("dynamics_defect_nm", FormatDouble(v.dynamics_nm));
     gait.SetHeader("periodicity_error", FormatDouble(v.periodicity));
+    const LowestSwingFoot lowest = FindLowestSwingFoot(model, gait);
+    gait.SetHeader("min_swing_foot_height_m", FormatDouble(lowest.height_m));
+    gait.SetHeader("min_swing_foot_node", std::to_string(lowest.node));
     std::string error;
     if (!WriteGaitFile(FLAGS_out, gait, &error)) {
       std::fprintf(stderr, "%s: --out: %s\n", tools::ToolName().c_str(), error.c_str());

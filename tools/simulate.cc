@@ -1,6 +1,6 @@
 // simulate: runs the hybrid closed loop of the paper's §4 (eq. 5-6) with one
 // controller and writes the time series (CSV) and a summary (JSON), as
-// CONVENTIONS.md specifies.  The summary is also printed on stdout.
+// docs/conventions.md specifies.  The summary is also printed on stdout.
 //
 //   simulate --controller=pd --gait=data/gait_vd0.5.csv --impulse_ns=17
 //            --out_csv=run.csv --summary_json=run.json
@@ -28,10 +28,10 @@
 #include "gflags/gflags.h"
 #include "tool_common.h"
 
-// The contract's flags (CONVENTIONS.md), with its defaults.
+// The contract's flags (docs/conventions.md), with its defaults.
 DEFINE_string(controller, "rhc", "controller: rhc | pd");
 DEFINE_string(gait, "data/gait_vd0.5_landing5mm.csv",
-              "gait file (CONVENTIONS.md): the reference of the controllers, the start "
+              "gait file (docs/conventions.md): the reference of the controllers, the start "
               "state of --start=gait and the target of poincare_error");
 DEFINE_double(duration_s, 6.0, "simulated time, s (> 0)");
 DEFINE_string(start, "gait",

@@ -1,4 +1,4 @@
-// The boxes of Table 2, read as CONVENTIONS.md reads them: bounds on the
+// The boxes of Table 2, read as docs/conventions.md reads them: bounds on the
 // relative coordinates q, +-5 rad/s on every qd_i, and the torque limits.
 #ifndef BIPED_BOUNDS_H_
 #define BIPED_BOUNDS_H_

@@ -6,7 +6,7 @@
 // and once more just after each impact (with the relabelled post-impact
 // state); the torque it returns is held constant until the next call (zero-
 // order hold).  A controller sees the state in the current stance labels
-// (CONVENTIONS.md), never the world position of the robot.
+// (docs/conventions.md), never the world position of the robot.
 #ifndef BIPED_CONTROLLER_H_
 #define BIPED_CONTROLLER_H_
 

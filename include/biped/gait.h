@@ -1,5 +1,5 @@
 // A periodic gait: one step of the optimal walking cycle at nodes
-// t_j = j T / N, j = 0..N, and the gait file that stores it (CONVENTIONS.md):
+// t_j = j T / N, j = 0..N, and the gait file that stores it (docs/conventions.md):
 //
 //   # T=0.8
 //   # N=50
@@ -65,6 +65,14 @@ bool ParseGait(const std::string& text, const std::string& name, Gait* gait,
 std::string FormatGait(const Gait& gait);
 // Writes atomically (the file has either its old or all of its new contents).
 bool WriteGaitFile(const std::string& path, const Gait& gait, std::string* error);
+
+// The swing foot's lowest height over the interior nodes 1..N-1 (m) and the
+// first node where it is reached.
+struct LowestSwingFoot {
+  double height_m = 0.0;
+  int node = 0;
+};
+LowestSwingFoot FindLowestSwingFoot(const BipedModel& model, const Gait& gait);
 
 // ||x(0) - Delta(x(N))||_inf through the model's impact map: how far the gait
 // is from being periodic (eq. 21).

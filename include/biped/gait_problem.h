@@ -189,9 +189,9 @@ class GaitProblem {
   // weights and multipliers are left as they are.
   void SetVariables(const GaitVariables& variables);
   // Least swing-foot height at interior node j, 0 < j < N: eq. 24's clearance
-  // at N/2, the landing clearance after it, 0 before (CONVENTIONS.md).
+  // at N/2, the landing clearance after it, 0 before (docs/conventions.md).
   double MinimumFootHeight(int j) const;
-  // The gait file's contents (CONVENTIONS.md) of the current variables.
+  // The gait file's contents (docs/conventions.md) of the current variables.
   Gait ToGait() const;
 
   const GaitProblemOptions& options() const { return options_; }

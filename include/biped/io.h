@@ -1,5 +1,5 @@
 // Small output helpers shared by the library and the tools: numbers that
-// round-trip (17 significant digits, CONVENTIONS.md), a JSON writer, and
+// round-trip (17 significant digits, docs/conventions.md), a JSON writer, and
 // atomic file writes (a reader never sees a half-written file).
 #ifndef BIPED_IO_H_
 #define BIPED_IO_H_

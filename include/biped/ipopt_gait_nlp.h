@@ -11,7 +11,7 @@
 //   s.t. M qdd(j) + h - u(j) = 0          eq. 18, j = 0..N-1 (DynamicsResidual)
 //        qd(0) - Delta_qd(x(N)) = 0       eq. 21, velocity half (PeriodicityResidual)
 //        qd_min <= qd(j) <= qd_max        eq. 22, j = 0..N (JointRateBoundResidual)
-//        h_min(j) - p2v(j) <= 0           eq. 24 and CONVENTIONS.md, j = 1..N-1
+//        h_min(j) - p2v(j) <= 0           eq. 24 and docs/conventions.md, j = 1..N-1
 //        q_min <= q(j) <= q_max           eq. 22, j = 1..N-1: variable bounds
 //        u_min <= u(j) <= u_max           eq. 23: variable bounds (u1 = 0 fixed)
 //        T_min <= T <= T_max              eq. 19: variable bounds

@@ -4,7 +4,7 @@
 // ceres::Jet share one code path (the optimizer, the controller, the
 // simulator and the tests all call these functions).
 //
-// Coordinates (CONVENTIONS.md): q = (q1..q5) relative joint angles; the
+// Coordinates (docs/conventions.md): q = (q1..q5) relative joint angles; the
 // absolute angle of link k is
 //
 //   theta_k = q_1 + ... + q_k,        theta = A q,  A lower-triangular ones,
@@ -170,7 +170,7 @@ class BipedModel {
   template <typename T>
   T PotentialEnergy(const Vec5<T>& q) const;
 
-  // Relabelling R of eq. 4 (CONVENTIONS.md): q1+ = q1+..+q5, q2+ = -q5,
+  // Relabelling R of eq. 4 (docs/conventions.md): q1+ = q1+..+q5, q2+ = -q5,
   // q3+ = -q4, q4+ = -q3, q5+ = -q2.  R R = I.
   template <typename T>
   static Vec5<T> Relabel(const Vec5<T>& q);
@@ -205,7 +205,7 @@ class BipedModel {
 
 // A pre-impact posture from absolute link angles theta1..theta5 (the way
 // Table 2 lists qf), with the swing calf alone rotated so that the swing foot
-// touches the ground (CONVENTIONS.md):
+// touches the ground (docs/conventions.md):
 //   theta5 = sign(theta5) arccos((lc cos theta1 + lt cos theta2 - lt cos theta4) / lc),
 // returned in relative coordinates.  False if no swing-calf angle reaches the
 // ground.

@@ -1,4 +1,4 @@
-// The simulator's two files (CONVENTIONS.md): the time series (CSV, one row
+// The simulator's two files (docs/conventions.md): the time series (CSV, one row
 // per controller call plus the final state) and the summary's fields (JSON),
 // every number with 17 significant digits (FormatDouble).
 #ifndef BIPED_SIMULATION_OUTPUT_H_

@@ -13,7 +13,7 @@
 // ends of the push [impulse_time_s, impulse_time_s + impulse_duration_s), and
 // the end of the run.  The controller is called on the grid and once more
 // just after each impact; its torque is held until the next call.  The push
-// is F = (impulse_ns / impulse_duration_s, 0) N at the hip (CONVENTIONS.md:
+// is F = (impulse_ns / impulse_duration_s, 0) N at the hip (docs/conventions.md:
 // 100 * I N over 0.01 s).
 //
 // The impact is located inside the RK4 step where p2v changes sign: the step
@@ -93,7 +93,7 @@ struct FallCriteria {
   // Coulomb friction at the stance foot, for the stance force and the impact
   // impulse (kUnilateral only).  +infinity disables both slip checks.
   double friction_mu = 1.0;
-  // The arming rule (CONVENTIONS.md).
+  // The arming rule (docs/conventions.md).
   double arming_height_m = 0.01;
   double scuff_depth_m = 1e-3;
 };
@@ -136,7 +136,7 @@ struct InitialState {
   double stance_foot_x_m = 0.0;
 };
 
-// One row per controller call (plus the final state), CONVENTIONS.md.  The
+// One row per controller call (plus the final state), docs/conventions.md.  The
 // state is the state at t; u and fx_ext are held from t to the next row.
 struct TimeSeriesRow {
   double t = 0.0;

@@ -325,7 +325,7 @@ def gait_rows(gaits):
          f"{step_paper / PAPER['vd_mps']:.3f} s"],
         ["gait step length (m)", f"{step_paper:.4f} (Table 2's qf)", both("step_length"), "—",
          ratio_text(step, step_paper),
-         "ours is qf with the swing calf turned onto the ground (CONVENTIONS.md); the printed "
+         "ours is qf with the swing calf turned onto the ground (docs/conventions.md); the printed "
          f"qf leaves the foot {1000 * foot_gap_m:.3f} mm above it"],
         ["gait mean speed (m/s)", f"{PAPER['vd_mps']:g} (vd)", both("mean_speed"), "—",
          ratio_text(speed, PAPER["vd_mps"]),

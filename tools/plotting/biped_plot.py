@@ -2,7 +2,7 @@
 project's CSV and JSON files, atomic writes, and the stick-figure kinematics
 of the 5-link biped.
 
-The kinematics mirror include/biped/model.h (CONVENTIONS.md): q are relative
+The kinematics mirror include/biped/model.h (docs/conventions.md): q are relative
 joint angles, theta_k = q1 + ... + qk from the upward vertical, positive
 clockwise; the stance leg and torso point up the chain, the swing leg down.
 tests/report_test.py checks them against inspect_model.
@@ -19,7 +19,7 @@ THIGH_M = 0.39
 TORSO_M = 0.80
 
 JOINTS = range(1, 6)
-# The simulation time series' columns the figures read (CONVENTIONS.md and
+# The simulation time series' columns the figures read (docs/conventions.md and
 # include/biped/simulation_output.h).
 SIMULATION_COLUMNS = (["t", "stance"] + [f"{s}{i}" for s in ("q", "qd", "u") for i in JOINTS]
                       + ["hip_x", "hip_x_rel", "hip_vx", "xcop", "fx_ext", "pitch",

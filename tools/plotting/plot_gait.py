@@ -55,7 +55,7 @@ def draw_gait(gait_path, png_path, frame_s=FRAME_S, title=None):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("gait", help="gait file (CONVENTIONS.md)")
+    parser.add_argument("gait", help="gait file (docs/conventions.md)")
     parser.add_argument("png", help="figure to write")
     parser.add_argument("--frame_s", type=float, default=FRAME_S,
                         help="stick diagram period (s)")
