@@ -39,6 +39,7 @@ set(BIPED_WARNINGS -Wall -Wextra)
 add_library(biped
   src/gait.cc
   src/gait_problem.cc
+  src/gait_transcription.cc
   src/gait_reference.cc
   src/rhc_controller.cc
   src/io.cc

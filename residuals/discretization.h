@@ -54,6 +54,24 @@ Vec5<T> BackwardVelocity(const T* q_back2, const T* q_back1, const T* q, const T
   return qd;
 }
 
+// The receding horizon problem's one-interval grid (eq. 30 with h = 1,
+// dt = Tc): x(0) = x(t) is fixed (eq. 32), and eq. 13 at j = 0 with
+// qd(0) = qd(t) fixes the ghost node,
+//
+//   q(-1) = q(1) - 2 Tc qd(t);
+//
+// the backward difference at node 1 then reads
+//
+//   qd(1) = (3 q(1) - 4 q(0) + q(-1)) / (2 Tc) = 2 (q(1) - q(t)) / Tc - qd(t).
+template <typename T>
+void RhcGhostNode(const T* q1, const double* qd0, double horizon_s, T* ghost) {
+  for (int i = 0; i < kNumJoints; ++i) ghost[i] = q1[i] - 2.0 * horizon_s * qd0[i];
+}
+template <typename T>
+T RhcEndVelocity(const T& q1, double q0, double qd0, double horizon_s) {
+  return 2.0 * (q1 - q0) / horizon_s - qd0;
+}
+
 template <typename T>
 Vec5<T> ToVec5(const T* v) {
   return Eigen::Map<const Vec5<T>>(v);

@@ -16,13 +16,18 @@
 #include <cmath>
 
 #include "biped/model.h"
-#include "ceres/autodiff_cost_function.h"
+#include <utility>
+
+#include "residuals/constraint.h"
 #include "residuals/discretization.h"
 
 namespace biped {
 
 class FrictionCost {
  public:
+  static constexpr int kNumResiduals = 1;
+  using ParameterSizes = std::integer_sequence<int, 5, 5, 5, 1>;
+
   FrictionCost(const BipedModel* model, int num_intervals, const NodeWeight& weight, double wr)
       : model_(model), num_intervals_(num_intervals), weight_(weight), wr_(wr) {}
 
@@ -41,8 +46,7 @@ class FrictionCost {
 
   static ceres::CostFunction* Create(const BipedModel* model, int num_intervals,
                                      const NodeWeight& weight, double wr) {
-    return new ceres::AutoDiffCostFunction<FrictionCost, 1, 5, 5, 5, 1>(
-        new FrictionCost(model, num_intervals, weight, wr));
+    return CreateAutoDiff(new FrictionCost(model, num_intervals, weight, wr));
   }
 
  private:

@@ -11,13 +11,18 @@
 #include <cmath>
 
 #include "biped/model.h"
-#include "ceres/autodiff_cost_function.h"
+#include <utility>
+
+#include "residuals/constraint.h"
 #include "residuals/discretization.h"
 
 namespace biped {
 
 class SpeedCost {
  public:
+  static constexpr int kNumResiduals = 1;
+  using ParameterSizes = std::integer_sequence<int, 5, 5, 5, 1>;
+
   SpeedCost(const BipedModel* model, int num_intervals, const NodeWeight& weight, double wv,
             double vd)
       : model_(model), num_intervals_(num_intervals), weight_(weight), wv_(wv), vd_(vd) {}
@@ -35,8 +40,7 @@ class SpeedCost {
 
   static ceres::CostFunction* Create(const BipedModel* model, int num_intervals,
                                      const NodeWeight& weight, double wv, double vd) {
-    return new ceres::AutoDiffCostFunction<SpeedCost, 1, 5, 5, 5, 1>(
-        new SpeedCost(model, num_intervals, weight, wv, vd));
+    return CreateAutoDiff(new SpeedCost(model, num_intervals, weight, wv, vd));
   }
 
  private:

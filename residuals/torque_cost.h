@@ -10,7 +10,9 @@
 #include <cmath>
 
 #include "biped/model.h"
-#include "ceres/autodiff_cost_function.h"
+#include <utility>
+
+#include "residuals/constraint.h"
 #include "residuals/discretization.h"
 
 namespace biped {
@@ -18,6 +20,7 @@ namespace biped {
 class TorqueCost {
  public:
   static constexpr int kNumResiduals = kNumJoints;
+  using ParameterSizes = std::integer_sequence<int, 5, 1>;
 
   TorqueCost(const NodeWeight& weight, double wu) : weight_(weight), wu_(wu) {}
 
@@ -30,8 +33,7 @@ class TorqueCost {
   }
 
   static ceres::CostFunction* Create(const NodeWeight& weight, double wu) {
-    return new ceres::AutoDiffCostFunction<TorqueCost, kNumResiduals, 5, 1>(
-        new TorqueCost(weight, wu));
+    return CreateAutoDiff(new TorqueCost(weight, wu));
   }
 
  private:

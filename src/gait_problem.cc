@@ -7,49 +7,147 @@
 #include <limits>
 #include <random>
 
+#include "biped/io.h"
+#include "gait_transcription.h"
 #include "glog/logging.h"
 #include "residuals/discretization.h"
-#include "residuals/dynamics_residual.h"
-#include "residuals/friction_cost.h"
-#include "residuals/joint_limit_residual.h"
-#include "residuals/joint_rate_bound_residual.h"
-#include "residuals/periodicity_residual.h"
-#include "residuals/speed_cost.h"
-#include "residuals/swing_foot_height_residual.h"
-#include "residuals/torque_cost.h"
 
 namespace biped {
+namespace {
 
-std::string GaitProblemOptions::Validate() const {
-  // Eq. 21 reads q(N-2), q(N-1) besides q(0), q(1): at N = 2 they coincide,
-  // which Ceres rejects (duplicate parameter blocks in one residual).
-  if (num_intervals < 4) return "N must be >= 4";
-  if (num_intervals % 2 != 0) return "N must be even (the clearance node is N/2)";
-  if (!(vd_mps > 0.0)) return "vd must be > 0";
-  if (!(epsilon > 0.0 && epsilon < 1.0)) return "epsilon must be in (0, 1)";
-  if (!(wu >= 0.0) || !(wv >= 0.0) || !(wr >= 0.0)) return "weights must be >= 0";
+// Ranges of the options, each with its reason.
+// N: eq. 21 reads q(N-2), q(N-1) besides q(-1), q(1), which coincide at
+// N = 2 (Ceres rejects a block twice in one residual); above 2000 a cold
+// solve takes minutes and the grid is far finer than anything it changes.
+constexpr int kMinIntervals = 4;
+constexpr int kMaxIntervals = 2000;
+// A walking speed: above 5 m/s this model runs out of step length.
+constexpr double kMaxSpeed_mps = 5.0;
+// Clearances above the leg's length (0.77 m) cannot be met.
+constexpr double kMaxClearance_m = 1.0;
+constexpr double kMaxDuration_s = 100.0;
+constexpr int kMaxStages = 1000;
+constexpr int kMaxIterationsPerStage = 100000;
+constexpr int kMaxThreads = 256;
+
+bool Finite(double v) { return std::isfinite(v); }
+
+}  // namespace
+
+std::optional<OptionError> GaitProblemOptions::Validate() const {
+  if (num_intervals < kMinIntervals || num_intervals > kMaxIntervals) {
+    return OptionError{"num_intervals", "must be in [" + std::to_string(kMinIntervals) + ", " +
+                                            std::to_string(kMaxIntervals) + "], got " +
+                                            std::to_string(num_intervals)};
+  }
+  if (num_intervals % 2 != 0) {
+    return OptionError{"num_intervals", "must be even (the clearance node is N/2), got " +
+                                            std::to_string(num_intervals)};
+  }
+  if (!(vd_mps > 0.0 && vd_mps <= kMaxSpeed_mps)) {
+    return OptionError{"vd_mps", "must be in (0, " + FormatShort(kMaxSpeed_mps) + "] m/s, got " +
+                                     FormatShort(vd_mps)};
+  }
+  for (const auto& [field, w] : {std::pair<const char*, double>{"wu", wu}, {"wv", wv},
+                                 {"wr", wr}}) {
+    if (!(Finite(w) && w >= 0.0)) {
+      return OptionError{field, "must be a finite number >= 0, got " + FormatShort(w)};
+    }
+  }
+  if (!(epsilon > 0.0 && epsilon < 1.0)) {
+    return OptionError{"epsilon", "must be in (0, 1), got " + FormatShort(epsilon)};
+  }
+  const StateBounds& sb = state_bounds;
+  const TorqueBounds& tb = torque_bounds;
   for (int i = 0; i < kNumJoints; ++i) {
-    const std::string joint = std::to_string(i + 1);
-    if (!(state_bounds.q_min(i) <= state_bounds.q_max(i))) {
-      return "q_min(" + joint + ") is above q_max(" + joint + ")";
-    }
-    if (!(state_bounds.qd_min(i) <= state_bounds.qd_max(i))) {
-      return "qd_min(" + joint + ") is above qd_max(" + joint + ")";
-    }
-    if (!(torque_bounds.u_min(i) <= torque_bounds.u_max(i))) {
-      return "u_min(" + joint + ") is above u_max(" + joint + ")";
+    for (const auto& [field, upper, lo, hi] :
+         {std::tuple<std::string, std::string, double, double>{"q_min", "q_max", sb.q_min(i),
+                                                               sb.q_max(i)},
+          {"qd_min", "qd_max", sb.qd_min(i), sb.qd_max(i)},
+          {"u_min", "u_max", tb.u_min(i), tb.u_max(i)}}) {
+      const std::string joint = "(" + std::to_string(i + 1) + ")";
+      if (!Finite(lo) || !Finite(hi)) {
+        return OptionError{field, field + joint + " and " + upper + joint + " must be finite"};
+      }
+      if (!(lo <= hi)) {
+        return OptionError{field, field + joint + " = " + FormatShort(lo) + " is above " +
+                                      upper + joint + " = " + FormatShort(hi)};
+      }
     }
   }
-  if (!(min_duration_s > 0.0 && min_duration_s < max_duration_s)) {
-    return "need 0 < T_min < T_max";
+  if (!qf.allFinite() || !sb.Contains(qf, Vec5<double>::Zero())) {
+    return OptionError{"qf", "is outside the q box"};
   }
-  if (!(clearance_m >= 0.0)) return "clearance must be >= 0";
-  if (!state_bounds.Contains(qf, Vec5<double>::Zero())) return "qf is outside the q box";
+  for (const auto& [field, h] : {std::pair<const char*, double>{"clearance_m", clearance_m},
+                                 {"landing_clearance_m", landing_clearance_m}}) {
+    if (!(h >= 0.0 && h <= kMaxClearance_m)) {
+      return OptionError{field, "must be in [0, " + FormatShort(kMaxClearance_m) + "] m, got " +
+                                    FormatShort(h)};
+    }
+  }
+  if (!(min_duration_s > 0.0 && min_duration_s < kMaxDuration_s)) {
+    return OptionError{"min_duration_s", "must be in (0, " + FormatShort(kMaxDuration_s) +
+                                             ") s, got " + FormatShort(min_duration_s)};
+  }
+  if (!(max_duration_s > min_duration_s && max_duration_s <= kMaxDuration_s)) {
+    return OptionError{"max_duration_s", "must be above T_min = " + FormatShort(min_duration_s) +
+                                             " s and at most " + FormatShort(kMaxDuration_s) +
+                                             " s, got " + FormatShort(max_duration_s)};
+  }
   for (const double rho : initial_rho) {
-    if (!(rho > 0.0)) return "initial penalty weights must be > 0";
+    if (!(Finite(rho) && rho > 0.0 && rho <= max_rho)) {
+      return OptionError{"initial_rho", "every weight must be in (0, max_rho], got " +
+                                            FormatShort(rho)};
+    }
   }
-  if (!(rho_growth > 1.0)) return "the penalty growth factor must be > 1";
-  return "";
+  if (!(Finite(rho_growth) && rho_growth > 1.0)) {
+    return OptionError{"rho_growth", "must be a finite number > 1, got " + FormatShort(rho_growth)};
+  }
+  if (!(stall_ratio > 0.0 && stall_ratio <= 1.0)) {
+    return OptionError{"stall_ratio", "must be in (0, 1], got " + FormatShort(stall_ratio)};
+  }
+  if (!Finite(max_rho)) return OptionError{"max_rho", "must be finite"};
+  if (max_stages < 1 || max_stages > kMaxStages) {
+    return OptionError{"max_stages", "must be in [1, " + std::to_string(kMaxStages) + "], got " +
+                                         std::to_string(max_stages)};
+  }
+  if (max_iterations_per_stage < 1 || max_iterations_per_stage > kMaxIterationsPerStage) {
+    return OptionError{"max_iterations_per_stage",
+                       "must be in [1, " + std::to_string(kMaxIterationsPerStage) + "], got " +
+                           std::to_string(max_iterations_per_stage)};
+  }
+  for (const auto& [field, tolerance] :
+       {std::pair<const char*, double>{"dynamics_tolerance_nm", dynamics_tolerance_nm},
+        {"periodicity_tolerance", periodicity_tolerance},
+        {"inequality_tolerance", inequality_tolerance}}) {
+    if (!(Finite(tolerance) && tolerance > 0.0)) {
+      return OptionError{field, "must be a finite number > 0"};
+    }
+  }
+  if (num_threads < 1 || num_threads > kMaxThreads) {
+    return OptionError{"num_threads", "must be in [1, " + std::to_string(kMaxThreads) + "], got " +
+                                          std::to_string(num_threads)};
+  }
+  return std::nullopt;
+}
+
+std::optional<OptionError> GuessPerturbation::Validate() const {
+  if (!(q_rad >= 0.0 && q_rad <= 1.0)) {
+    return OptionError{"q_rad", "must be in [0, 1] rad, got " + FormatShort(q_rad)};
+  }
+  if (!(u_nm >= 0.0 && u_nm <= 500.0)) {
+    return OptionError{"u_nm", "must be in [0, 500] N*m, got " + FormatShort(u_nm)};
+  }
+  if (!(t_fraction >= 0.0 && t_fraction <= 0.9)) {
+    return OptionError{"t_fraction", "must be in [0, 0.9], got " + FormatShort(t_fraction)};
+  }
+  return std::nullopt;
+}
+
+double MinimumFootHeight(const GaitProblemOptions& o, int j) {
+  const int n = o.num_intervals;
+  if (j == n / 2) return std::max(o.clearance_m, o.landing_clearance_m);
+  return j > n / 2 ? o.landing_clearance_m : 0.0;
 }
 
 const char* FamilyName(int family) {
@@ -64,19 +162,7 @@ const char* FamilyName(int family) {
 }
 
 double ConstraintViolations::Inequalities() const {
-  return std::max({joint_rate_radps, clearance_m, foot_below_ground_m, q_box, u_box});
-}
-
-double ConstraintViolations::OfFamily(int family) const {
-  switch (family) {
-    case kDynamics: return dynamics_nm;
-    case kPeriodicity: return periodicity;
-    case kJointRate: return joint_rate_radps;
-    case kFootHeight: return std::max(clearance_m, foot_below_ground_m);
-    case kJointLimit: return q_box;
-  }
-  LOG(FATAL) << "unknown family " << family;
-  return 0.0;
+  return std::max({family[kJointRate], family[kFootHeight], family[kJointLimit], u_box});
 }
 
 bool PhysicalValidity::Holds() const {
@@ -84,29 +170,35 @@ bool PhysicalValidity::Holds() const {
          old_stance_foot_velocity_mps(1) > 0.0;
 }
 
-// The residual functors (owned by their cost functions, owned by the
-// problem) and the penalties they read.
+// The transcription, and the penalty of each of its constraint blocks (the
+// residual functors Ceres owns read them).
 struct GaitProblem::Blocks {
-  std::vector<std::unique_ptr<DynamicsResidual::PenaltyType>> dynamics_penalty;
-  std::vector<const DynamicsResidual*> dynamics;
-  std::unique_ptr<PeriodicityResidual::PenaltyType> periodicity_penalty;
-  const PeriodicityResidual* periodicity = nullptr;
-  std::vector<std::unique_ptr<JointRateBoundResidual::PenaltyType>> rate_penalty;
-  std::vector<const JointRateBoundResidual*> rate;  // nodes 0..N
-  std::vector<std::unique_ptr<SwingFootHeightResidual::PenaltyType>> height_penalty;
-  std::vector<const SwingFootHeightResidual*> height;  // nodes 1..N-1
-  std::vector<std::unique_ptr<JointLimitResidual::PenaltyType>> limit_penalty;
-  std::vector<const JointLimitResidual*> limit;  // nodes 1..N-1 (unless bounds)
+  GaitTranscription transcription;
+  std::vector<Penalty> penalties;  // one per transcription.constraints entry
+  std::vector<std::unique_ptr<ceres::CostFunction>> penalized;  // their residual blocks
   std::vector<ceres::ResidualBlockId> cost_blocks;
 };
 
+std::vector<double*> GaitProblem::Pointers(const std::vector<GaitVariable>& variables) const {
+  // Ceres takes mutable pointers also for an evaluation; nothing here writes.
+  auto* self = const_cast<GaitProblem*>(this);
+  std::vector<double*> pointers;
+  for (const GaitVariable& v : variables) {
+    switch (v.kind) {
+      case GaitVariable::Kind::kJointAngles: pointers.push_back(self->Q(v.node)); break;
+      case GaitVariable::Kind::kTorques: pointers.push_back(self->U(v.node)); break;
+      case GaitVariable::Kind::kDuration: pointers.push_back(&self->duration_); break;
+    }
+  }
+  return pointers;
+}
+
 GaitProblem::GaitProblem(const BipedModel& model, const GaitProblemOptions& options)
     : model_(model), options_(options) {
-  const std::string invalid = options_.Validate();
-  CHECK(invalid.empty()) << invalid;
+  const std::optional<OptionError> invalid = options_.Validate();
+  CHECK(!invalid) << invalid->field << ": " << invalid->message;
   q_.resize(options_.num_intervals + 2);
   u_.resize(options_.num_intervals);
-  held_.assign(options_.num_intervals + 2, 0u);
   InitializeByInterpolation();
   Build();
 }
@@ -127,18 +219,20 @@ void GaitProblem::InitializeByInterpolation() {
   ProjectIntoBounds();
 }
 
-void GaitProblem::PerturbGuess(unsigned seed, double q_rad, double u_nm, double t_fraction) {
-  std::mt19937 rng(seed);
+void GaitProblem::PerturbGuess(const GuessPerturbation& perturbation) {
+  const std::optional<OptionError> invalid = perturbation.Validate();
+  CHECK(!invalid) << invalid->field << ": " << invalid->message;
+  std::mt19937 rng(perturbation.seed);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   const int n = options_.num_intervals;
   for (int j = 1; j < n; ++j) {  // q(0) = R qf and q(N) = qf stay
-    for (int i = 0; i < kNumJoints; ++i) Q(j)[i] += q_rad * unit(rng);
+    for (int i = 0; i < kNumJoints; ++i) Q(j)[i] += perturbation.q_rad * unit(rng);
   }
-  for (int i = 0; i < kNumJoints; ++i) Q(-1)[i] += q_rad * unit(rng);
+  for (int i = 0; i < kNumJoints; ++i) Q(-1)[i] += perturbation.q_rad * unit(rng);
   for (auto& u : u_) {
-    for (int i = 0; i < kNumJoints; ++i) u[i] += u_nm * unit(rng);
+    for (int i = 0; i < kNumJoints; ++i) u[i] += perturbation.u_nm * unit(rng);
   }
-  duration_ *= 1.0 + t_fraction * unit(rng);
+  duration_ *= 1.0 + perturbation.t_fraction * unit(rng);
   ProjectIntoBounds();
 }
 
@@ -180,45 +274,27 @@ void GaitProblem::SetVariables(const GaitVariables& variables) {
 
 void GaitProblem::Build() {
   const int n = options_.num_intervals;
-  const StateBounds& sb = options_.state_bounds;
   const TorqueBounds& tb = options_.torque_bounds;
   blocks_ = std::make_unique<Blocks>();
+  blocks_->transcription = TranscribeGaitProblem(model_, options_);
   ceres::Problem::Options problem_options;
   problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   problem_ = std::make_unique<ceres::Problem>(problem_options);
   ceres::Problem& p = *problem_;
-  double* T = &duration_;
 
-  // Variables and their boxes (eq. 19, 22, 23).
+  // Variables and their boxes (eq. 19, 23).
   for (int j = -1; j <= n; ++j) p.AddParameterBlock(Q(j), kNumJoints);
-  if (options_.q_box_as_bounds) {
-    for (int j = 1; j < n; ++j) {  // q(-1) is a ghost, not a state: no box
-      for (int i = 0; i < kNumJoints; ++i) {
-        p.SetParameterLowerBound(Q(j), i, sb.q_min(i));
-        p.SetParameterUpperBound(Q(j), i, sb.q_max(i));
-      }
-    }
-  } else {
-    for (int j = 1; j < n; ++j) {
-      blocks_->limit_penalty.push_back(
-          std::make_unique<JointLimitResidual::PenaltyType>(ConstraintKind::kInequality));
-      auto* limit = JointLimitResidual::Create(sb.q_min, sb.q_max,
-                                               blocks_->limit_penalty.back().get());
-      blocks_->limit.push_back(&limit->functor());
-      p.AddResidualBlock(limit, nullptr, Q(j));
-    }
-  }
   // eq. 20, q(N) = qf, and with it the position half of eq. 21,
-  // q(0) = R q(N) = R qf, hold exactly: both nodes are constants.  (The
-  // periodicity residual still measures q(0) - R q(N); it is zero.)  A free
-  // q(0) held only by a penalty drifts onto the knee bound in the early stages,
-  // where Ceres' projected steps then crawl.
+  // q(0) = R q(N) = R qf, hold exactly: both nodes are constants.  A free q(0)
+  // held only by a penalty drifts onto the knee bound in the early stages.
   Eigen::Map<Vec5<double>>(Q(n)) = options_.qf;
   Eigen::Map<Vec5<double>>(Q(0)) = BipedModel::Relabel(options_.qf);
   p.SetParameterBlockConstant(Q(n));
   p.SetParameterBlockConstant(Q(0));
 
-  // Torques whose box is a single value (u1 = 0 in Table 2) are held constant.
+  // Torques whose box is a single value (u1 = 0 in Table 2) are held constant
+  // by a SubsetManifold; the other entries of a box are Ceres bounds.
   std::vector<int> fixed_torques;
   for (int i = 0; i < kNumJoints; ++i) {
     if (tb.u_min(i) == tb.u_max(i)) fixed_torques.push_back(i);
@@ -226,89 +302,49 @@ void GaitProblem::Build() {
   if (!fixed_torques.empty()) {
     torque_manifold_ = std::make_unique<ceres::SubsetManifold>(kNumJoints, fixed_torques);
   }
-  for (int j = 0; j < n; ++j) {
-    p.AddParameterBlock(U(j), kNumJoints, torque_manifold_.get());
-    for (int i = 0; i < kNumJoints; ++i) {
-      if (tb.u_min(i) == tb.u_max(i)) {
-        U(j)[i] = tb.u_min(i);
+  for (const VariableBounds& box : blocks_->transcription.bounds) {
+    double* x = Pointers({box.variable})[0];
+    const bool torques = box.variable.kind == GaitVariable::Kind::kTorques;
+    p.AddParameterBlock(x, box.variable.size(), torques ? torque_manifold_.get() : nullptr);
+    for (int i = 0; i < box.variable.size(); ++i) {
+      if (box.lower[i] == box.upper[i]) {
+        x[i] = box.lower[i];
         continue;
       }
-      p.SetParameterLowerBound(U(j), i, tb.u_min(i));
-      p.SetParameterUpperBound(U(j), i, tb.u_max(i));
-    }
-  }
-  p.AddParameterBlock(T, 1);
-  p.SetParameterLowerBound(T, 0, options_.min_duration_s);
-  p.SetParameterUpperBound(T, 0, options_.max_duration_s);
-
-  // Cost, eq. 15-16, and dynamics, eq. 18, at j = 0..N-1.
-  for (int j = 0; j < n; ++j) {
-    const NodeWeight w(j, n, options_.epsilon, NodeWeight::Horizon::kInfinite);
-    blocks_->cost_blocks.push_back(
-        p.AddResidualBlock(TorqueCost::Create(w, options_.wu), nullptr, U(j), T));
-    blocks_->cost_blocks.push_back(p.AddResidualBlock(
-        SpeedCost::Create(&model_, n, w, options_.wv, options_.vd_mps), nullptr, Q(j - 1), Q(j),
-        Q(j + 1), T));
-    blocks_->cost_blocks.push_back(
-        p.AddResidualBlock(FrictionCost::Create(&model_, n, w, options_.wr), nullptr, Q(j - 1),
-                           Q(j), Q(j + 1), T));
-    blocks_->dynamics_penalty.push_back(
-        std::make_unique<DynamicsResidual::PenaltyType>(ConstraintKind::kEquality));
-    auto* dynamics = DynamicsResidual::Create(&model_, n, blocks_->dynamics_penalty.back().get());
-    blocks_->dynamics.push_back(&dynamics->functor());
-    p.AddResidualBlock(dynamics, nullptr, Q(j - 1), Q(j), Q(j + 1), U(j), T);
-  }
-
-  // Periodicity, eq. 21.
-  blocks_->periodicity_penalty =
-      std::make_unique<PeriodicityResidual::PenaltyType>(ConstraintKind::kEquality);
-  auto* periodicity =
-      PeriodicityResidual::Create(&model_, n, blocks_->periodicity_penalty.get());
-  blocks_->periodicity = &periodicity->functor();
-  p.AddResidualBlock(periodicity, nullptr, Q(-1), Q(0), Q(1), Q(n - 2), Q(n - 1), Q(n), T);
-
-  // The qd box (eq. 22) at every node: qd is derived, so it is a constraint.
-  for (int j = 0; j <= n; ++j) {
-    const bool last = j == n;
-    blocks_->rate_penalty.push_back(
-        std::make_unique<JointRateBoundResidual::PenaltyType>(ConstraintKind::kInequality));
-    auto* rate = JointRateBoundResidual::Create(
-        n, last ? JointRateBoundResidual::Stencil::kBackward
-                : JointRateBoundResidual::Stencil::kCentral,
-        sb.qd_min, sb.qd_max, blocks_->rate_penalty.back().get());
-    blocks_->rate.push_back(&rate->functor());
-    if (last) {
-      p.AddResidualBlock(rate, nullptr, Q(n - 2), Q(n - 1), Q(n), T);
-    } else {
-      p.AddResidualBlock(rate, nullptr, Q(j - 1), Q(j), Q(j + 1), T);
+      p.SetParameterLowerBound(x, i, box.lower[i]);
+      p.SetParameterUpperBound(x, i, box.upper[i]);
     }
   }
 
-  // Clearance at N/2 (eq. 24) and the swing foot above the ground elsewhere.
-  for (int j = 1; j < n; ++j) {
-    blocks_->height_penalty.push_back(
-        std::make_unique<SwingFootHeightResidual::PenaltyType>(ConstraintKind::kInequality));
-    auto* height = SwingFootHeightResidual::Create(
-        &model_, MinimumFootHeight(j), blocks_->height_penalty.back().get());
-    blocks_->height.push_back(&height->functor());
-    p.AddResidualBlock(height, nullptr, Q(j));
+  // The residual blocks, in the makers' order: each constraint as its
+  // penalty, and the costs.
+  const GaitTranscription& t = blocks_->transcription;
+  blocks_->penalties.reserve(t.constraints.size());  // the functors point into it
+  for (const ConstraintBlock& block : t.constraints) {
+    blocks_->penalties.emplace_back(block.kind, block.num_values());
   }
+  auto add_constraints = [&](size_t begin, size_t end) {
+    for (size_t k = begin; k < end; ++k) {
+      blocks_->penalized.emplace_back(t.constraints[k].penalized(&blocks_->penalties[k]));
+      p.AddResidualBlock(blocks_->penalized.back().get(), nullptr,
+                         Pointers(t.constraints[k].variables));
+    }
+  };
+  add_constraints(0, t.constraints_before_costs);
+  for (const CostBlock& cost : t.costs) {
+    blocks_->cost_blocks.push_back(
+        p.AddResidualBlock(cost.cost.get(), nullptr, Pointers(cost.variables)));
+  }
+  add_constraints(t.constraints_before_costs, t.constraints.size());
   SetRho(options_.initial_rho);
-}
-
-double GaitProblem::MinimumFootHeight(int j) const {
-  const int n = options_.num_intervals;
-  if (j == n / 2) return std::max(options_.clearance_m, options_.landing_clearance_m);
-  return j > n / 2 ? options_.landing_clearance_m : 0.0;
 }
 
 void GaitProblem::SetRho(const std::array<double, kNumFamilies>& rho) {
   rho_ = rho;
-  for (auto& pen : blocks_->dynamics_penalty) pen->SetRho(rho[kDynamics]);
-  blocks_->periodicity_penalty->SetRho(rho[kPeriodicity]);
-  for (auto& pen : blocks_->rate_penalty) pen->SetRho(rho[kJointRate]);
-  for (auto& pen : blocks_->height_penalty) pen->SetRho(rho[kFootHeight]);
-  for (auto& pen : blocks_->limit_penalty) pen->SetRho(rho[kJointLimit]);
+  const std::vector<ConstraintBlock>& constraints = blocks_->transcription.constraints;
+  for (size_t k = 0; k < constraints.size(); ++k) {
+    blocks_->penalties[k].SetRho(rho[constraints[k].family]);
+  }
 }
 
 ceres::Solver::Options GaitProblem::SolverOptions() const {
@@ -333,14 +369,14 @@ ceres::Solver::Options GaitProblem::SolverOptions() const {
   o.logging_type = options_.log_iterations ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
   o.minimizer_progress_to_stdout = options_.log_iterations;
   // Elimination ordering.  Group 0 holds the torques u(j): every residual
-  // block touches at most one u(j) (the cost, dynamics and friction terms of
-  // node j), so no two of them share a residual, i.e. they form an
-  // independent set.  The Schur solvers eliminate them first, each by a small
-  // dense solve; SPARSE_NORMAL_CHOLESKY on SuiteSparse takes the groups as a
-  // constraint on CHOLMOD's fill-reducing ordering (CAMD: the u(j) first),
-  // kept because the unconstrained AMD measured no faster.  Group 1 holds the
-  // joint angles q(j) and T, coupled along the trajectory (eq. 13-14 link
-  // j-1, j, j+1; periodicity links the two ends).
+  // block touches at most one u(j) (the cost and dynamics terms of node j),
+  // so no two of them share a residual, i.e. they form an independent set.
+  // The Schur solvers eliminate them first, each by a small dense solve;
+  // SPARSE_NORMAL_CHOLESKY on SuiteSparse takes the groups as a constraint on
+  // CHOLMOD's fill-reducing ordering (CAMD: the u(j) first), kept because the
+  // unconstrained AMD measured no faster.  Group 1 holds the joint angles
+  // q(j) and T, coupled along the trajectory (eq. 13-14 link j-1, j, j+1;
+  // periodicity links the two ends).
   auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
   for (int j = 0; j < options_.num_intervals; ++j) {
     ordering->AddElementToGroup(const_cast<double*>(U(j)), 0);
@@ -378,17 +414,12 @@ GaitSolveResult GaitProblem::Solve(const std::function<void(const StageReport&)>
   GaitSolveResult result;
   ConstraintViolations before = Violations();
   for (int stage = 0; stage < options_.max_stages; ++stage) {
-    // Fresh options (and ordering) each stage: Ceres edits the ordering it is
-    // given, dropping the blocks that are constant in that solve.
     // The first stage shapes the trajectory at the guessed T; freed at once,
     // T runs to its lower bound for some speeds (measured: vd >= 0.7).
-    if (options_.hold_duration_first_stage && stage <= 1) {
-      if (stage == 0) {
-        problem_->SetParameterBlockConstant(&duration_);
-      } else {
-        problem_->SetParameterBlockVariable(&duration_);
-      }
-    }
+    if (stage == 0) problem_->SetParameterBlockConstant(&duration_);
+    if (stage == 1) problem_->SetParameterBlockVariable(&duration_);
+    // Fresh options (and ordering) each stage: Ceres edits the ordering it is
+    // given, dropping the blocks that are constant in that solve.
     ceres::Solver::Options solver_options = SolverOptions();
     StopWhenFeasible stop_when_feasible(this);
     solver_options.update_state_every_iteration = true;
@@ -397,7 +428,6 @@ GaitSolveResult GaitProblem::Solve(const std::function<void(const StageReport&)>
     report.stage = stage;
     report.rho = rho_;
     ceres::Solve(solver_options, problem_.get(), &report.summary);
-    if (options_.q_box_as_bounds) report.held_at_bounds = UpdateActiveSet();
     report.violations = Violations();
     report.cost_j1 = CostJ1();
     result.total_iterations += static_cast<int>(report.summary.iterations.size()) - 1;
@@ -418,134 +448,50 @@ GaitSolveResult GaitProblem::Solve(const std::function<void(const StageReport&)>
 
 void GaitProblem::UpdatePenalties(const ConstraintViolations& now,
                                   const ConstraintViolations& before) {
-  const int n = options_.num_intervals;
-  double c[2 * kNumJoints];
-  const double* T = &duration_;
-  for (int j = 0; j < n; ++j) {
-    blocks_->dynamics[j]->Constraint(Q(j - 1), Q(j), Q(j + 1), U(j), T, c);
-    blocks_->dynamics_penalty[j]->UpdateMultipliers(c);
-  }
-  blocks_->periodicity->Constraint(Q(-1), Q(0), Q(1), Q(n - 2), Q(n - 1), Q(n), T, c);
-  blocks_->periodicity_penalty->UpdateMultipliers(c);
-  for (int j = 0; j <= n; ++j) {
-    if (j == n) {
-      blocks_->rate[j]->Constraint(Q(n - 2), Q(n - 1), Q(n), T, c);
-    } else {
-      blocks_->rate[j]->Constraint(Q(j - 1), Q(j), Q(j + 1), T, c);
-    }
-    blocks_->rate_penalty[j]->UpdateMultipliers(c);
-  }
-  for (int j = 1; j < n; ++j) {
-    blocks_->height[j - 1]->Constraint(Q(j), c);
-    blocks_->height_penalty[j - 1]->UpdateMultipliers(c);
-  }
-  for (size_t k = 0; k < blocks_->limit.size(); ++k) {
-    blocks_->limit[k]->Constraint(Q(static_cast<int>(k) + 1), c);
-    blocks_->limit_penalty[k]->UpdateMultipliers(c);
+  const std::vector<ConstraintBlock>& constraints = blocks_->transcription.constraints;
+  std::vector<double> values, rows;
+  for (size_t k = 0; k < constraints.size(); ++k) {
+    const ConstraintBlock& block = constraints[k];
+    values.resize(block.num_values());
+    rows.resize(block.num_rows());
+    CHECK(block.values->Evaluate(Pointers(block.variables).data(), values.data(),
+                                 nullptr));
+    ConstraintRows(block.kind, block.num_values(), values.data(), block.lower.data(),
+                   block.upper.data(), rows.data());
+    blocks_->penalties[k].UpdateMultipliers(rows.data());
   }
   // Raise the weight of a family whose violation is above its tolerance and
   // did not fall enough.
-  const std::array<double, kNumFamilies> tolerance = {
-      options_.dynamics_tolerance_nm, options_.periodicity_tolerance,
-      options_.inequality_tolerance, options_.inequality_tolerance,
-      options_.inequality_tolerance};
   std::array<double, kNumFamilies> rho = rho_;
   for (int f = 0; f < kNumFamilies; ++f) {
-    if (now.OfFamily(f) > tolerance[f] &&
-        now.OfFamily(f) > options_.stall_ratio * before.OfFamily(f)) {
+    const ConstraintFamily family = static_cast<ConstraintFamily>(f);
+    if (now.family[f] > FamilyTolerance(options_, family) &&
+        now.family[f] > options_.stall_ratio * before.family[f]) {
       rho[f] = std::min(rho[f] * options_.rho_growth, options_.max_rho);
     }
   }
   SetRho(rho);
 }
 
-void GaitProblem::ApplyManifold(int j) {
-  const unsigned mask = held_[j + 1];
-  if (mask == (1u << kNumJoints) - 1) {
-    problem_->SetManifold(Q(j), nullptr);
-    problem_->SetParameterBlockConstant(Q(j));
-    return;
-  }
-  if (problem_->IsParameterBlockConstant(Q(j))) problem_->SetParameterBlockVariable(Q(j));
-  if (mask == 0) {
-    problem_->SetManifold(Q(j), nullptr);
-    return;
-  }
-  if (!hold_manifolds_[mask]) {
-    std::vector<int> held;
-    for (int i = 0; i < kNumJoints; ++i) {
-      if (mask & (1u << i)) held.push_back(i);
-    }
-    hold_manifolds_[mask] = std::make_unique<ceres::SubsetManifold>(kNumJoints, held);
-  }
-  problem_->SetManifold(Q(j), hold_manifolds_[mask].get());
-}
-
-int GaitProblem::UpdateActiveSet() {
-  const int n = options_.num_intervals;
-  const StateBounds& sb = options_.state_bounds;
-  // The gradient of the whole (penalized) cost in the joint angles of the
-  // free nodes 1..N-1, with nothing held.
-  std::vector<double*> blocks;
-  for (int j = 1; j < n; ++j) {
-    held_[j + 1] = 0u;
-    ApplyManifold(j);
-    blocks.push_back(Q(j));
-  }
-  ceres::Problem::EvaluateOptions evaluate;
-  evaluate.parameter_blocks = blocks;
-  std::vector<double> gradient;
-  CHECK(problem_->Evaluate(evaluate, nullptr, nullptr, &gradient, nullptr));
-  int count = 0;
-  for (int j = 1; j < n; ++j) {
-    for (int i = 0; i < kNumJoints; ++i) {
-      const double g = gradient[(j - 1) * kNumJoints + i];
-      // Descent (-g) would leave the box through the bound it sits on.
-      const bool out_low = Q(j)[i] <= sb.q_min(i) && g > 0.0;
-      const bool out_high = Q(j)[i] >= sb.q_max(i) && g < 0.0;
-      if (out_low || out_high) {
-        held_[j + 1] |= 1u << i;
-        ++count;
-      }
-    }
-    ApplyManifold(j);
-  }
-  return count;
-}
-
 ConstraintViolations GaitProblem::Violations() const {
   const int n = options_.num_intervals;
-  const double* T = &duration_;
   ConstraintViolations v;
-  double c[2 * kNumJoints];
-  for (int j = 0; j < n; ++j) {
-    blocks_->dynamics[j]->Constraint(Q(j - 1), Q(j), Q(j + 1), U(j), T, c);
-    v.dynamics_nm = std::max(
-        v.dynamics_nm, Penalty<kNumJoints>::Violation(ConstraintKind::kEquality, c));
+  std::vector<double> values, rows;
+  for (const ConstraintBlock& block : blocks_->transcription.constraints) {
+    values.resize(block.num_values());
+    rows.resize(block.num_rows());
+    CHECK(block.values->Evaluate(Pointers(block.variables).data(), values.data(),
+                                 nullptr));
+    ConstraintRows(block.kind, block.num_values(), values.data(), block.lower.data(),
+                   block.upper.data(), rows.data());
+    double& worst = v.family[block.family];
+    worst = std::max(worst, RowViolation(block.kind, block.num_rows(), rows.data()));
   }
-  blocks_->periodicity->Constraint(Q(-1), Q(0), Q(1), Q(n - 2), Q(n - 1), Q(n), T, c);
-  v.periodicity = Penalty<2 * kNumJoints>::Violation(ConstraintKind::kEquality, c);
-  for (int j = 0; j <= n; ++j) {
-    if (j == n) {
-      blocks_->rate[j]->Constraint(Q(n - 2), Q(n - 1), Q(n), T, c);
-    } else {
-      blocks_->rate[j]->Constraint(Q(j - 1), Q(j), Q(j + 1), T, c);
-    }
-    v.joint_rate_radps = std::max(
-        v.joint_rate_radps, Penalty<2 * kNumJoints>::Violation(ConstraintKind::kInequality, c));
-  }
-  for (int j = 1; j < n; ++j) {
-    const double height = model_.Position(Point::kSwingFoot, Vec5<double>(ToVec5(Q(j))))(1);
-    if (j == n / 2) v.clearance_m = std::max(0.0, options_.clearance_m - height);
-    v.foot_below_ground_m = std::max(v.foot_below_ground_m, MinimumFootHeight(j) - height);
-  }
+  const double mid_height =
+      model_.Position(Point::kSwingFoot, Vec5<double>(ToVec5(Q(n / 2))))(1);
+  v.clearance_m = std::max(0.0, options_.clearance_m - mid_height);
   v.final_posture = (ToVec5(Q(n)) - options_.qf).cwiseAbs().maxCoeff();
-  const StateBounds& sb = options_.state_bounds;
   const TorqueBounds& tb = options_.torque_bounds;
-  for (int j = 0; j <= n; ++j) {
-    const Vec5<double> q = ToVec5(Q(j));
-    v.q_box = std::max({v.q_box, (sb.q_min - q).maxCoeff(), (q - sb.q_max).maxCoeff()});
-  }
   for (int j = 0; j < n; ++j) {
     const Vec5<double> u = ToVec5(U(j));
     v.u_box = std::max({v.u_box, (tb.u_min - u).maxCoeff(), (u - tb.u_max).maxCoeff()});
@@ -554,10 +500,13 @@ ConstraintViolations GaitProblem::Violations() const {
 }
 
 bool GaitProblem::WithinTolerances(const ConstraintViolations& v) const {
-  return v.dynamics_nm <= options_.dynamics_tolerance_nm &&
-         v.periodicity <= options_.periodicity_tolerance &&
-         v.final_posture <= options_.periodicity_tolerance &&
-         v.Inequalities() <= options_.inequality_tolerance;
+  for (int f = 0; f < kNumFamilies; ++f) {
+    if (!(v.family[f] <= FamilyTolerance(options_, static_cast<ConstraintFamily>(f)))) {
+      return false;
+    }
+  }
+  return v.final_posture <= options_.periodicity_tolerance &&
+         v.u_box <= options_.inequality_tolerance;
 }
 
 double GaitProblem::CostJ1() const {
@@ -625,11 +574,11 @@ std::string FormatStage(const StageReport& s) {
   char line[512];
   std::snprintf(line, sizeof(line),
                 "stage %2d  rho (dyn, per, rate, height, limit) = (%.0e, %.0e, %.0e, %.0e, %.0e)  "
-                "iterations %3d  held %2d  J1 %.10f  |dyn| %.2e N*m  |per| %.2e  ineq %.2e",
+                "iterations %3d  J1 %.10f  |dyn| %.2e N*m  |per| %.2e  ineq %.2e",
                 s.stage, s.rho[kDynamics], s.rho[kPeriodicity], s.rho[kJointRate],
                 s.rho[kFootHeight], s.rho[kJointLimit],
-                static_cast<int>(s.summary.iterations.size()) - 1, s.held_at_bounds, s.cost_j1,
-                s.violations.dynamics_nm, s.violations.periodicity,
+                static_cast<int>(s.summary.iterations.size()) - 1, s.cost_j1,
+                s.violations.dynamics_nm(), s.violations.periodicity(),
                 s.violations.Inequalities());
   return line;
 }

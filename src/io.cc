@@ -18,6 +18,12 @@ std::string FormatDouble(double value) {
   return buffer;
 }
 
+std::string FormatShort(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.6g", value);
+  return buffer;
+}
+
 bool WriteFileAtomically(const std::string& path, const std::string& contents,
                          std::string* error) {
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());

@@ -1,31 +1,20 @@
 #include "biped/ipopt_gait_nlp.h"
 
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <cmath>
-#include <initializer_list>
 #include <limits>
 #include <map>
 #include <memory>
 #include <sstream>
-#include <type_traits>
 #include <utility>
 #include <vector>
 
 #include "IpIpoptApplication.hpp"
 #include "IpSolveStatistics.hpp"
 #include "IpTNLP.hpp"
-#include "ceres/jet.h"
+#include "gait_transcription.h"
 #include "glog/logging.h"
-#include "residuals/discretization.h"
-#include "residuals/dynamics_residual.h"
-#include "residuals/friction_cost.h"
-#include "residuals/joint_rate_bound_residual.h"
-#include "residuals/periodicity_residual.h"
-#include "residuals/speed_cost.h"
-#include "residuals/swing_foot_height_residual.h"
-#include "residuals/torque_cost.h"
 
 namespace biped {
 namespace {
@@ -49,22 +38,24 @@ double HessianStep() {
   return step;
 }
 
-// The scalar type a generic block function is called with.
-template <typename Pointer>
-using ScalarOf = std::remove_const_t<std::remove_pointer_t<Pointer>>;
-
 // A few rows of the NLP (or one term of the objective) that read a few
-// entries ("columns") of x: one functor at one node.
+// entries ("columns") of x: one block of the transcription.
 class NlpBlock {
  public:
-  NlpBlock(std::vector<int> columns, int num_rows)
-      : columns_(std::move(columns)), num_rows_(num_rows),
-        constant_slope_(columns_.size(), false) {}
+  // Rows: the function's residuals from first_row on.
+  NlpBlock(std::shared_ptr<ceres::CostFunction> function, std::vector<int> columns,
+           int first_row = 0)
+      : function_(std::move(function)), columns_(std::move(columns)),
+        constant_slope_(columns_.size(), false), first_row_(first_row) {
+    int size = 0;
+    for (const int32_t s : function_->parameter_block_sizes()) size += s;
+    CHECK_EQ(size, num_columns());
+  }
   virtual ~NlpBlock() = default;
 
   const std::vector<int>& columns() const { return columns_; }
   int num_columns() const { return static_cast<int>(columns_.size()); }
-  int num_rows() const { return num_rows_; }
+  virtual int num_rows() const { return function_->num_residuals() - first_row_; }
 
   // The rows enter affinely with a constant slope in these local columns, so
   // they add nothing to the Hessian (the dynamics in u(j)).
@@ -74,17 +65,27 @@ class NlpBlock {
   bool constant_slope(int a) const { return constant_slope_[a]; }
 
   // y = rows(x), x the block's columns.
-  virtual void Values(const double* x, double* y) const = 0;
-  // y and dy/dx by ceres::Jet, row-major num_rows x num_columns.
-  virtual void Jacobian(const double* x, double* y, double* jacobian) const = 0;
+  virtual void Values(const double* x, double* y) const {
+    std::vector<double> all(function_rows());
+    FunctionValues(x, all.data());
+    std::copy(all.begin() + first_row_, all.end(), y);
+  }
+  // y and dy/dx (autodiff), row-major num_rows x num_columns.
+  virtual void Jacobian(const double* x, double* y, double* jacobian) const {
+    const int k = num_columns();
+    std::vector<double> all(function_rows()), all_jacobian(function_rows() * k);
+    FunctionJacobian(x, all.data(), all_jacobian.data());
+    std::copy(all.begin() + first_row_, all.end(), y);
+    std::copy(all_jacobian.begin() + first_row_ * k, all_jacobian.end(), jacobian);
+  }
 
   // d/dx sum_r w_r y_r(x).
   void WeightedGradient(const double* x, const double* w, double* gradient) const {
     const int k = num_columns();
-    std::vector<double> y(num_rows_), jacobian(num_rows_ * k);
+    std::vector<double> y(num_rows()), jacobian(num_rows() * k);
     Jacobian(x, y.data(), jacobian.data());
     std::fill(gradient, gradient + k, 0.0);
-    for (int r = 0; r < num_rows_; ++r) {
+    for (int r = 0; r < num_rows(); ++r) {
       for (int a = 0; a < k; ++a) gradient[a] += w[r] * jacobian[r * k + a];
     }
   }
@@ -123,46 +124,77 @@ class NlpBlock {
     }
   }
 
- private:
-  std::vector<int> columns_;
-  int num_rows_;
-  std::vector<bool> constant_slope_;
-};
-
-// A block whose rows are the generic function fn(const T* x, T* y), called
-// with double and with ceres::Jet<double, kColumns>.
-template <int kColumns, int kRows, typename Fn>
-class TypedBlock final : public NlpBlock {
- public:
-  TypedBlock(std::vector<int> columns, Fn fn) : NlpBlock(std::move(columns), kRows), fn_(fn) {
-    CHECK_EQ(num_columns(), kColumns);
+ protected:
+  void FunctionValues(const double* x, double* y) const {
+    CHECK(function_->Evaluate(Blocks(x).data(), y, nullptr));
   }
-
-  void Values(const double* x, double* y) const override { fn_(x, y); }
-
-  void Jacobian(const double* x, double* y, double* jacobian) const override {
-    using Jet = ceres::Jet<double, kColumns>;
-    std::array<Jet, kColumns> xj;
-    for (int a = 0; a < kColumns; ++a) xj[a] = Jet(x[a], a);
-    std::array<Jet, kRows> yj;
-    fn_(xj.data(), yj.data());
-    for (int r = 0; r < kRows; ++r) {
-      y[r] = yj[r].a;
-      for (int a = 0; a < kColumns; ++a) jacobian[r * kColumns + a] = yj[r].v[a];
+  // The function's residuals and their Jacobian, row-major over the columns.
+  void FunctionJacobian(const double* x, double* y, double* jacobian) const {
+    const std::vector<int32_t>& sizes = function_->parameter_block_sizes();
+    const int rows = function_->num_residuals();
+    const int k = num_columns();
+    std::vector<std::vector<double>> blocks(sizes.size());
+    std::vector<double*> pointers;
+    for (size_t b = 0; b < sizes.size(); ++b) {
+      blocks[b].resize(rows * sizes[b]);
+      pointers.push_back(blocks[b].data());
+    }
+    CHECK(function_->Evaluate(Blocks(x).data(), y, pointers.data()));
+    int offset = 0;
+    for (size_t b = 0; b < sizes.size(); ++b) {
+      for (int r = 0; r < rows; ++r) {
+        for (int c = 0; c < sizes[b]; ++c) jacobian[r * k + offset + c] = blocks[b][r * sizes[b] + c];
+      }
+      offset += sizes[b];
     }
   }
+  int function_rows() const { return function_->num_residuals(); }
 
  private:
-  Fn fn_;
+  // Pointers to the parameter blocks inside the block's columns.
+  std::vector<const double*> Blocks(const double* x) const {
+    std::vector<const double*> pointers;
+    int offset = 0;
+    for (const int32_t s : function_->parameter_block_sizes()) {
+      pointers.push_back(x + offset);
+      offset += s;
+    }
+    return pointers;
+  }
+
+  std::shared_ptr<ceres::CostFunction> function_;
+  std::vector<int> columns_;
+  std::vector<bool> constant_slope_;
+  int first_row_;
 };
 
-template <int kColumns, int kRows, typename Fn>
-std::unique_ptr<NlpBlock> MakeBlock(std::vector<int> columns, Fn fn) {
-  return std::make_unique<TypedBlock<kColumns, kRows, Fn>>(std::move(columns), fn);
-}
+// One term of the objective: the sum of squares of a cost block's residuals,
+// J1 = sum r^T r (as GaitProblem::CostJ1()).
+class SumOfSquaresBlock final : public NlpBlock {
+ public:
+  using NlpBlock::NlpBlock;
+  int num_rows() const override { return 1; }
+  void Values(const double* x, double* y) const override {
+    std::vector<double> r(function_rows());
+    FunctionValues(x, r.data());
+    y[0] = 0.0;
+    for (const double ri : r) y[0] += ri * ri;
+  }
+  void Jacobian(const double* x, double* y, double* jacobian) const override {
+    const int k = num_columns();
+    std::vector<double> r(function_rows()), dr(function_rows() * k);
+    FunctionJacobian(x, r.data(), dr.data());
+    y[0] = 0.0;
+    std::fill(jacobian, jacobian + k, 0.0);
+    for (int i = 0; i < function_rows(); ++i) {
+      y[0] += r[i] * r[i];
+      for (int a = 0; a < k; ++a) jacobian[a] += 2.0 * r[i] * dr[i * k + a];
+    }
+  }
+};
 
-// The NLP of ipopt_gait_nlp.h.  Rows are ordered dynamics (5 N), periodicity
-// (5), joint rates (5 (N + 1)), foot heights (N - 1).
+// The NLP of ipopt_gait_nlp.h: the transcription's constraint blocks as rows,
+// in its order.
 class GaitNlp : public Ipopt::TNLP {
  public:
   GaitNlp(const BipedModel& model, const GaitProblem& problem, IpoptHessian hessian);
@@ -218,8 +250,8 @@ class GaitNlp : public Ipopt::TNLP {
   int QIndex(int j) const { return kNumJoints * (j + 1); }  // j = -1..N
   int UIndex(int j) const { return kNumJoints * (num_intervals_ + 2 + j); }
   int TIndex() const { return kNumJoints * (2 * num_intervals_ + 2); }
-  // The columns of whole nodes (5 entries each from each start), then T.
-  std::vector<int> Columns(std::initializer_list<int> node_starts) const;
+  // The columns of the variables, in order.
+  std::vector<int> Columns(const std::vector<GaitVariable>& variables) const;
   void AddConstraint(std::unique_ptr<NlpBlock> block, int family, const double* lower,
                      const double* upper, double tolerance);
   void BuildStructure();
@@ -240,15 +272,13 @@ GaitNlp::GaitNlp(const BipedModel& model, const GaitProblem& problem, IpoptHessi
     : num_intervals_(problem.options().num_intervals), hessian_(hessian) {
   const GaitProblemOptions& o = problem.options();
   const int n = num_intervals_;
-  const StateBounds& sb = o.state_bounds;
-  const TorqueBounds& tb = o.torque_bounds;
   constraint_violation_tolerance_ = std::min(
       {o.dynamics_tolerance_nm, o.periodicity_tolerance, o.inequality_tolerance});
+  const GaitTranscription transcription = TranscribeGaitProblem(model, o);
 
-  // Variables and their bounds.  q(0), q(N) and single-valued torques (u1)
-  // get equal bounds: IPOPT makes them parameters.
-  const GaitVariables guess = problem.Variables();
-  start_ = Pack(guess);
+  // Variables and their bounds.  q(0), q(N) (eq. 20-21) and single-valued
+  // torques (u1) get equal bounds: IPOPT makes them parameters.
+  start_ = Pack(problem.Variables());
   x_lower_.assign(start_.size(), -kNoBound);
   x_upper_.assign(start_.size(), kNoBound);
   for (const int j : {0, n}) {
@@ -257,124 +287,55 @@ GaitNlp::GaitNlp(const BipedModel& model, const GaitProblem& problem, IpoptHessi
       x_lower_[k] = x_upper_[k] = start_[k];
     }
   }
-  for (int j = 1; j < n; ++j) {  // q(-1) is a ghost, not a state: no box
-    for (int i = 0; i < kNumJoints; ++i) {
-      x_lower_[QIndex(j) + i] = sb.q_min(i);
-      x_upper_[QIndex(j) + i] = sb.q_max(i);
+  for (const VariableBounds& box : transcription.bounds) {
+    const std::vector<int> columns = Columns({box.variable});
+    for (size_t a = 0; a < columns.size(); ++a) {
+      x_lower_[columns[a]] = box.lower[a];
+      x_upper_[columns[a]] = box.upper[a];
     }
   }
-  for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < kNumJoints; ++i) {
-      x_lower_[UIndex(j) + i] = tb.u_min(i);
-      x_upper_[UIndex(j) + i] = tb.u_max(i);
-    }
-  }
-  x_lower_[TIndex()] = o.min_duration_s;
-  x_upper_[TIndex()] = o.max_duration_s;
 
-  // Objective, eq. 15-16: one term per node, the sum of squares of the three
-  // cost functors' residuals, J1 = sum r^T r as in GaitProblem::CostJ1().
-  for (int j = 0; j < n; ++j) {
-    const NodeWeight w(j, n, o.epsilon, NodeWeight::Horizon::kInfinite);
-    const TorqueCost torque(w, o.wu);
-    const SpeedCost speed(&model, n, w, o.wv, o.vd_mps);
-    const FrictionCost friction(&model, n, w, o.wr);
-    auto term = [torque, speed, friction](const auto* x, auto* y) {
-      using T = ScalarOf<decltype(x)>;
-      constexpr int kNumResiduals = TorqueCost::kNumResiduals + 2;
-      std::array<T, kNumResiduals> r;
-      torque(x + 3 * kNumJoints, x + 4 * kNumJoints, r.data());
-      speed(x, x + kNumJoints, x + 2 * kNumJoints, x + 4 * kNumJoints,
-            r.data() + TorqueCost::kNumResiduals);
-      friction(x, x + kNumJoints, x + 2 * kNumJoints, x + 4 * kNumJoints,
-               r.data() + TorqueCost::kNumResiduals + 1);
-      T sum(0.0);
-      for (const T& ri : r) sum += ri * ri;
-      y[0] = sum;
-    };
+  // Objective, eq. 15-16: one term per cost block.
+  for (const CostBlock& cost : transcription.costs) {
     Entry e;
-    e.block = MakeBlock<4 * kNumJoints + 1, 1>(
-        Columns({QIndex(j - 1), QIndex(j), QIndex(j + 1), UIndex(j)}), term);
+    e.block = std::make_unique<SumOfSquaresBlock>(cost.cost, Columns(cost.variables));
     cost_.push_back(std::move(e));
   }
-
-  // Dynamics, eq. 18.  The functors' Constraint() never reads the penalty.
-  const std::array<double, kNumJoints> zero = {};
-  for (int j = 0; j < n; ++j) {
-    const DynamicsResidual dynamics(&model, n, nullptr);
-    auto rows = [dynamics](const auto* x, auto* y) {
-      dynamics.Constraint(x, x + kNumJoints, x + 2 * kNumJoints, x + 3 * kNumJoints,
-                          x + 4 * kNumJoints, y);
-    };
-    auto block = MakeBlock<4 * kNumJoints + 1, kNumJoints>(
-        Columns({QIndex(j - 1), QIndex(j), QIndex(j + 1), UIndex(j)}), rows);
-    block->SetConstantSlope(3 * kNumJoints, kNumJoints);  // ... - u(j)
-    AddConstraint(std::move(block), kDynamics, zero.data(), zero.data(),
-                  o.dynamics_tolerance_nm);
-  }
-
-  // Periodicity, eq. 21: the velocity half (see the header for the positions).
-  {
-    const PeriodicityResidual periodicity(&model, n, nullptr);
-    auto rows = [periodicity](const auto* x, auto* y) {
-      using T = ScalarOf<decltype(x)>;
-      std::array<T, PeriodicityResidual::kNumResiduals> c;
-      periodicity.Constraint(x, x + kNumJoints, x + 2 * kNumJoints, x + 3 * kNumJoints,
-                             x + 4 * kNumJoints, x + 5 * kNumJoints, x + 6 * kNumJoints,
-                             c.data());
-      for (int i = 0; i < kNumJoints; ++i) y[i] = c[kNumJoints + i];
-    };
-    AddConstraint(MakeBlock<6 * kNumJoints + 1, kNumJoints>(
-                      Columns({QIndex(-1), QIndex(0), QIndex(1), QIndex(n - 2),
-                               QIndex(n - 1), QIndex(n)}),
-                      rows),
-                  kPeriodicity, zero.data(), zero.data(), o.periodicity_tolerance);
-  }
-
-  // The qd box, eq. 22, at j = 0..N.  The functor gives qd - qd_max and
-  // qd_min - qd; IPOPT takes the first as one two-sided row,
-  // qd_min - qd_max <= qd - qd_max <= 0, instead of two one-sided ones.
-  std::array<double, kNumJoints> rate_lower;
-  for (int i = 0; i < kNumJoints; ++i) rate_lower[i] = sb.qd_min(i) - sb.qd_max(i);
-  for (int j = 0; j <= n; ++j) {
-    const bool last = j == n;
-    const JointRateBoundResidual rate(
-        n, last ? JointRateBoundResidual::Stencil::kBackward
-                : JointRateBoundResidual::Stencil::kCentral,
-        sb.qd_min, sb.qd_max, nullptr);
-    auto rows = [rate](const auto* x, auto* y) {
-      using T = ScalarOf<decltype(x)>;
-      std::array<T, JointRateBoundResidual::kNumResiduals> c;
-      rate.Constraint(x, x + kNumJoints, x + 2 * kNumJoints, x + 3 * kNumJoints, c.data());
-      for (int i = 0; i < kNumJoints; ++i) y[i] = c[i];
-    };
-    const std::vector<int> columns =
-        last ? Columns({QIndex(n - 2), QIndex(n - 1), QIndex(n)})
-             : Columns({QIndex(j - 1), QIndex(j), QIndex(j + 1)});
-    AddConstraint(MakeBlock<3 * kNumJoints + 1, kNumJoints>(columns, rows), kJointRate,
-                  rate_lower.data(), zero.data(), o.inequality_tolerance);
-  }
-
-  // The swing foot: eq. 24 at N/2, above the ground (and the landing
-  // clearance) at the other interior nodes: h_min - p2v <= 0.
-  const double no_lower = -kNoBound;
-  for (int j = 1; j < n; ++j) {
-    const SwingFootHeightResidual height(&model, problem.MinimumFootHeight(j), nullptr);
-    auto rows = [height](const auto* x, auto* y) { height.Constraint(x, y); };
-    std::vector<int> columns = Columns({QIndex(j)});
-    columns.pop_back();  // no T
-    AddConstraint(MakeBlock<kNumJoints, 1>(std::move(columns), rows), kFootHeight, &no_lower,
-                  zero.data(), o.inequality_tolerance);
+  // Constraints: one row per value with the block's bounds, scaled by the
+  // family's tolerance; a box on a variable itself (the q box) becomes that
+  // variable's bounds.
+  for (const ConstraintBlock& c : transcription.constraints) {
+    const std::vector<int> columns = Columns(c.variables);
+    if (c.bounds_a_variable) {
+      for (size_t a = 0; a < columns.size(); ++a) {
+        x_lower_[columns[a]] = std::max(x_lower_[columns[a]], c.lower[a]);
+        x_upper_[columns[a]] = std::min(x_upper_[columns[a]], c.upper[a]);
+      }
+      continue;
+    }
+    auto block = std::make_unique<NlpBlock>(c.values, columns, c.leading_constant_values);
+    int offset = 0;
+    for (size_t b = 0; b < c.variables.size(); ++b) {
+      const bool affine = std::find(c.affine_parameters.begin(), c.affine_parameters.end(),
+                                    static_cast<int>(b)) != c.affine_parameters.end();
+      if (affine) block->SetConstantSlope(offset, c.variables[b].size());
+      offset += c.variables[b].size();
+    }
+    const int first = c.leading_constant_values;
+    AddConstraint(std::move(block), c.family, c.lower.data() + first, c.upper.data() + first,
+                  FamilyTolerance(o, c.family));
   }
   BuildStructure();
 }
 
-std::vector<int> GaitNlp::Columns(std::initializer_list<int> node_starts) const {
+std::vector<int> GaitNlp::Columns(const std::vector<GaitVariable>& variables) const {
   std::vector<int> columns;
-  for (const int start : node_starts) {
-    for (int i = 0; i < kNumJoints; ++i) columns.push_back(start + i);
+  for (const GaitVariable& v : variables) {
+    int start = TIndex();
+    if (v.kind == GaitVariable::Kind::kJointAngles) start = QIndex(v.node);
+    if (v.kind == GaitVariable::Kind::kTorques) start = UIndex(v.node);
+    for (int i = 0; i < v.size(); ++i) columns.push_back(start + i);
   }
-  columns.push_back(TIndex());
   return columns;
 }
 
@@ -384,9 +345,12 @@ void GaitNlp::AddConstraint(std::unique_ptr<NlpBlock> block, int family, const d
   e.family = family;
   e.first_row = num_constraints();
   e.scale = constraint_violation_tolerance_ / tolerance;
+  auto scaled = [&](double bound) {
+    return std::isfinite(bound) ? e.scale * bound : std::copysign(kNoBound, bound);
+  };
   for (int r = 0; r < block->num_rows(); ++r) {
-    g_lower_.push_back(lower[r] <= -kNoBound ? -kNoBound : e.scale * lower[r]);
-    g_upper_.push_back(e.scale * upper[r]);
+    g_lower_.push_back(scaled(lower[r]));
+    g_upper_.push_back(scaled(upper[r]));
   }
   e.block = std::move(block);
   constraints_.push_back(std::move(e));

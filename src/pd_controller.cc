@@ -1,12 +1,27 @@
 #include "biped/pd_controller.h"
 
+#include <cmath>
+#include <utility>
+
+#include "biped/io.h"
 #include "glog/logging.h"
 
 namespace biped {
 
+std::optional<OptionError> PdGains::Validate() const {
+  for (const auto& [field, gain] : {std::pair<const char*, double>{"kp", kp}, {"kd", kd}}) {
+    if (!(std::isfinite(gain) && gain >= 0.0)) {
+      return OptionError{field, "must be a finite number >= 0, got " + FormatShort(gain)};
+    }
+  }
+  return std::nullopt;
+}
+
 PdController::PdController(const Gait& gait, const PdGains& gains,
                            const TorqueBounds& limits)
     : gait_(gait), gains_(gains), limits_(limits) {
+  const std::optional<OptionError> invalid = gains_.Validate();
+  CHECK(!invalid) << invalid->field << ": " << invalid->message;
   CHECK_GE(gait_.N, 1);
   CHECK_EQ(static_cast<int>(gait_.nodes.size()), gait_.N + 1);
   CHECK((limits_.u_min.array() <= limits_.u_max.array()).all());

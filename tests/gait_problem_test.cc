@@ -1,6 +1,9 @@
 // End-to-end tests of the gait optimization: the paper's problem (Table 2,
 // N = 50) from the plain interpolation and from perturbed guesses.
 #include <cmath>
+#include <limits>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "biped/gait_problem.h"
@@ -14,13 +17,13 @@ void ExpectSolvedToTolerances(const GaitProblem& problem, const GaitSolveResult&
   ASSERT_TRUE(result.converged);
   const ConstraintViolations v = problem.Violations();
   const GaitProblemOptions& o = problem.options();
-  EXPECT_LE(v.dynamics_nm, o.dynamics_tolerance_nm);
-  EXPECT_LE(v.periodicity, o.periodicity_tolerance);
+  EXPECT_LE(v.dynamics_nm(), o.dynamics_tolerance_nm);
+  EXPECT_LE(v.periodicity(), o.periodicity_tolerance);
   EXPECT_LE(v.final_posture, o.periodicity_tolerance);
-  EXPECT_LE(v.joint_rate_radps, o.inequality_tolerance);
+  EXPECT_LE(v.joint_rate_radps(), o.inequality_tolerance);
   EXPECT_LE(v.clearance_m, o.inequality_tolerance);
-  EXPECT_LE(v.foot_below_ground_m, o.inequality_tolerance);
-  EXPECT_LE(v.q_box, o.inequality_tolerance);
+  EXPECT_LE(v.foot_height_m(), o.inequality_tolerance);
+  EXPECT_LE(v.q_box(), o.inequality_tolerance);
   EXPECT_EQ(v.u_box, 0.0);
   EXPECT_TRUE(problem.Validity().Holds());
 }
@@ -42,7 +45,9 @@ TEST(GaitProblemTest, ConvergesFromPerturbedGuessesToTheSameCost) {
   std::vector<double> costs;
   for (unsigned seed = 0; seed < 5; ++seed) {
     GaitProblem problem(model, GaitProblemOptions());
-    problem.PerturbGuess(seed, 0.05, 10.0, 0.1);
+    GuessPerturbation perturbation;  // q +-0.05 rad, u +-10 N*m, T +-10 %
+    perturbation.seed = seed;
+    problem.PerturbGuess(perturbation);
     const GaitSolveResult result = problem.Solve();
     ExpectSolvedToTolerances(problem, result);
     costs.push_back(problem.CostJ1());
@@ -61,17 +66,36 @@ TEST(GaitProblemTest, StopsWithoutConvergingWhenStagesRunOut) {
   EXPECT_FALSE(problem.WithinTolerances(problem.Violations()));
 }
 
-TEST(GaitProblemTest, OptionsAreValidated) {
+TEST(GaitProblemTest, OptionsAreValidatedNamingTheField) {
+  EXPECT_FALSE(GaitProblemOptions().Validate());
+  auto field_of = [](const GaitProblemOptions& o) {
+    const std::optional<OptionError> error = o.Validate();
+    return error ? error->field : std::string("(valid)");
+  };
   GaitProblemOptions o;
-  EXPECT_EQ(o.Validate(), "");
   o.num_intervals = 7;
-  EXPECT_NE(o.Validate().find("even"), std::string::npos);
+  EXPECT_EQ(field_of(o), "num_intervals");
+  EXPECT_NE(o.Validate()->message.find("even"), std::string::npos);
+  o = GaitProblemOptions();
+  o.num_intervals = 2002;
+  EXPECT_EQ(field_of(o), "num_intervals");
   o = GaitProblemOptions();
   o.epsilon = 1.0;
-  EXPECT_NE(o.Validate().find("epsilon"), std::string::npos);
+  EXPECT_EQ(field_of(o), "epsilon");
   o = GaitProblemOptions();
   o.state_bounds.q_min(2) = 1.0;
-  EXPECT_NE(o.Validate().find("q_min(3)"), std::string::npos);
+  EXPECT_EQ(field_of(o), "q_min");
+  EXPECT_NE(o.Validate()->message.find("q_min(3)"), std::string::npos);
+  o = GaitProblemOptions();
+  o.landing_clearance_m = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(field_of(o), "landing_clearance_m");
+  o = GaitProblemOptions();
+  o.wr = std::nan("");
+  EXPECT_EQ(field_of(o), "wr");
+  GuessPerturbation p;
+  EXPECT_FALSE(p.Validate());
+  p.q_rad = std::nan("");
+  EXPECT_EQ(p.Validate()->field, "q_rad");
 }
 
 }  // namespace

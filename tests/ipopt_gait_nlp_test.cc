@@ -22,18 +22,20 @@ TEST(IpoptGaitNlpTest, EvaluatesTheSameCostAndConstraintsAsGaitProblem) {
   const BipedModel model;
   GaitProblem problem(model, SmallProblem());
   // Off the interpolation, so that every family is violated somewhere.
-  problem.PerturbGuess(/*seed=*/3, /*q_rad=*/0.05, /*u_nm=*/10.0, /*t_fraction=*/0.1);
+  GuessPerturbation perturbation;  // q +-0.05 rad, u +-10 N*m, T +-10 %
+  perturbation.seed = 3;
+  problem.PerturbGuess(perturbation);
   const GaitNlpEvaluation nlp = EvaluateGaitNlp(model, problem);
   const ConstraintViolations v = problem.Violations();
   // Same functors, same doubles: equal but for the dynamics rows' scaling.
   constexpr double kRoundOff = 1e-12;
   EXPECT_NEAR(nlp.objective, problem.CostJ1(), kRoundOff * problem.CostJ1());
-  EXPECT_GT(v.dynamics_nm, 0.0);
-  EXPECT_NEAR(nlp.dynamics_nm, v.dynamics_nm, kRoundOff * v.dynamics_nm);
+  EXPECT_GT(v.dynamics_nm(), 0.0);
+  EXPECT_NEAR(nlp.dynamics_nm, v.dynamics_nm(), kRoundOff * v.dynamics_nm());
   // Eq. 21's position half is zero by construction (q(0), q(N) fixed).
-  EXPECT_EQ(nlp.periodicity, v.periodicity);
-  EXPECT_EQ(nlp.joint_rate_radps, v.joint_rate_radps);
-  EXPECT_EQ(nlp.foot_height_m, v.OfFamily(kFootHeight));
+  EXPECT_EQ(nlp.periodicity, v.periodicity());
+  EXPECT_EQ(nlp.joint_rate_radps, v.joint_rate_radps());
+  EXPECT_EQ(nlp.foot_height_m, v.foot_height_m());
 }
 
 void ExpectSameMinimumAsCeres(IpoptHessian hessian) {

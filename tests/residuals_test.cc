@@ -1,10 +1,18 @@
-// Every residual functor's autodiff Jacobian against numerical
-// differentiation (ceres::GradientChecker) at random points, plus checks of
-// each functor's value against a direct evaluation of its formula.
+// Every functor of residuals/ against numerical differentiation
+// (ceres::GradientChecker) at random points: one typed test over the list of
+// all functors, pure and penalized (Crocoddyl's pattern), and a check that
+// the list names every functor class residuals/ declares, so that a new one
+// cannot be left out.  Then each functor's value against a direct evaluation
+// of its formula.
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <memory>
-#include <string>
 #include <random>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <string>
 #include <vector>
 
 #include "biped/bounds.h"
@@ -12,14 +20,18 @@
 #include "biped/model.h"
 #include "ceres/gradient_checker.h"
 #include "gtest/gtest.h"
+#include "residuals/box_constraint.h"
+#include "residuals/constraint.h"
 #include "residuals/discretization.h"
-#include "residuals/dynamics_residual.h"
+#include "residuals/dynamics_constraint.h"
+#include "residuals/endpoint_cost.h"
 #include "residuals/friction_cost.h"
-#include "residuals/joint_rate_bound_residual.h"
+#include "residuals/joint_rate_constraint.h"
 #include "residuals/penalty.h"
-#include "residuals/periodicity_residual.h"
+#include "residuals/periodicity_constraint.h"
+#include "residuals/rhc_interval_residual.h"
 #include "residuals/speed_cost.h"
-#include "residuals/swing_foot_height_residual.h"
+#include "residuals/swing_foot_height_constraint.h"
 #include "residuals/torque_cost.h"
 
 namespace biped {
@@ -28,6 +40,8 @@ namespace {
 constexpr int kPoints = 20;
 constexpr int kN = 50;
 
+using Blocks = std::vector<std::vector<double>>;
+
 class RandomPoint {
  public:
   explicit RandomPoint(unsigned seed) : rng_(seed) {}
@@ -35,23 +49,26 @@ class RandomPoint {
   // the finite differences of eq. 13-14 give velocities of a few rad/s.
   std::vector<double> Q() {
     std::vector<double> q(kNumJoints);
-    for (int i = 0; i < kNumJoints; ++i) {
-      q[i] = std::uniform_real_distribution<double>(bounds_.q_min(i), bounds_.q_max(i))(rng_);
-    }
+    for (int i = 0; i < kNumJoints; ++i) q[i] = Uniform(bounds_.q_min(i), bounds_.q_max(i));
     return q;
   }
   std::vector<double> Near(const std::vector<double>& q, double scale) {
     std::vector<double> out = q;
-    for (double& v : out) v += scale * std::uniform_real_distribution<double>(-1, 1)(rng_);
+    for (double& v : out) v += scale * Uniform(-1, 1);
     return out;
   }
   std::vector<double> U() {
     std::vector<double> u(kNumJoints);
-    for (double& v : u) v = std::uniform_real_distribution<double>(-100, 100)(rng_);
+    for (double& v : u) v = Uniform(-100, 100);
     return u;
   }
-  double Duration() { return std::uniform_real_distribution<double>(0.5, 1.0)(rng_); }
+  double Duration() { return Uniform(0.5, 1.0); }
   double Uniform(double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng_); }
+  // Stencil q(j-1), q(j), q(j+1).
+  Blocks Stencil(double step) {
+    const auto q = Q();
+    return {Near(q, step), q, Near(q, step)};
+  }
 
  private:
   std::mt19937 rng_;
@@ -62,47 +79,327 @@ class RandomPoint {
 // first step is 2^5 max(s, s |x|) for s = ridders_relative_initial_step_size:
 // with the default s = 1e-2 that is 0.32 rad, too far for the 5x5 solves of
 // the friction and impact terms (off by 1e-3 relative) and across the kinks of
-// the one-sided constraints.  s = 1e-5 starts at 3.2e-4 and agrees with the
+// the one-sided penalties.  s = 1e-5 starts at 3.2e-4 and agrees with the
 // Jets to ~1e-10.
-void ExpectGradientsMatch(const ceres::CostFunction* cost,
-                          std::vector<std::vector<double>> blocks, const char* what) {
+constexpr double kRiddersStep = 1e-5;
+constexpr double kGradientTolerance = 1e-6;
+// The one-sided penalties have a kink where c + lambda / rho = 0, with no
+// derivative; points are drawn farther from it than the numerical steps reach.
+constexpr double kKinkMargin = 0.01;
+
+void ExpectGradientsMatch(const ceres::CostFunction* cost, Blocks blocks,
+                          const std::string& what) {
   ceres::NumericDiffOptions options;
-  options.ridders_relative_initial_step_size = 1e-5;
-  ceres::GradientChecker checker(cost, static_cast<const std::vector<const ceres::Manifold*>*>(
-                                           nullptr),
-                                 options);
+  options.ridders_relative_initial_step_size = kRiddersStep;
+  ceres::GradientChecker checker(
+      cost, static_cast<const std::vector<const ceres::Manifold*>*>(nullptr), options);
   std::vector<double*> params;
   for (auto& b : blocks) params.push_back(b.data());
   ceres::GradientChecker::ProbeResults results;
-  const double tolerance = 1e-6;
   std::string at;
   for (const auto& b : blocks) {
     at += "\n ";
     for (double v : b) at += " " + FormatDouble(v);
   }
-  EXPECT_TRUE(checker.Probe(params.data(), tolerance, &results))
+  EXPECT_TRUE(checker.Probe(params.data(), kGradientTolerance, &results))
       << what << " at" << at << "\n" << results.error_log;
-  EXPECT_LT(results.maximum_relative_error, tolerance) << what;
+  EXPECT_LT(results.maximum_relative_error, kGradientTolerance) << what;
 }
 
-TEST(ResidualsTest, DynamicsResidualGradients) {
-  const BipedModel model;
-  DynamicsResidual::PenaltyType penalty(ConstraintKind::kEquality, 3.0);
-  double c[5] = {0.1, -0.2, 0.3, 0.0, 1.0};
-  penalty.UpdateMultipliers(c);  // a nonzero shift
-  std::unique_ptr<ceres::CostFunction> cost(DynamicsResidual::Create(&model, kN, &penalty));
-  RandomPoint r(1);
+// --- The functors, one case each: its class name, a random instance and a
+// random point.  Constraints are probed pure (their values) and penalized.
+
+struct DynamicsCase {
+  using Functor = DynamicsConstraint;
+  static constexpr const char* kName = "DynamicsConstraint";
+  static Functor Make(RandomPoint&) { return Functor(&Model(), kN); }
+  static Blocks Point(RandomPoint& r) {
+    Blocks b = r.Stencil(0.05);
+    b.push_back(r.U());
+    b.push_back({r.Duration()});
+    return b;
+  }
+  static const BipedModel& Model() {
+    static const BipedModel model;
+    return model;
+  }
+};
+
+struct PeriodicityCase {
+  using Functor = PeriodicityConstraint;
+  static constexpr const char* kName = "PeriodicityConstraint";
+  static Functor Make(RandomPoint&) { return Functor(&DynamicsCase::Model(), kN); }
+  static Blocks Point(RandomPoint& r) {
+    const auto q0 = r.Q(), qe = r.Q();
+    return {r.Near(q0, 0.05), q0, r.Near(q0, 0.05), r.Near(qe, 0.1), r.Near(qe, 0.05), qe,
+            {r.Duration()}};
+  }
+};
+
+struct JointRateCase {
+  using Functor = JointRateConstraint;
+  static constexpr const char* kName = "JointRateConstraint";
+  static Functor Make(RandomPoint& r) {
+    const StateBounds b;
+    return Functor(kN,
+                   r.Uniform(0, 1) < 0.5 ? Functor::Stencil::kCentral
+                                         : Functor::Stencil::kBackward,
+                   b.qd_min, b.qd_max);
+  }
+  // Steps of up to 0.1 rad over dt = T / 50: some rates leave the box.
+  static Blocks Point(RandomPoint& r) {
+    Blocks b = r.Stencil(0.1);
+    b.push_back({r.Duration()});
+    return b;
+  }
+};
+
+struct BoxCase {
+  using Functor = BoxConstraint;
+  static constexpr const char* kName = "BoxConstraint";
+  static Functor Make(RandomPoint&) {
+    const StateBounds b;
+    return Functor(b.q_min, b.q_max);
+  }
+  // Beyond the box on either side too.
+  static Blocks Point(RandomPoint& r) { return {r.Near(r.Q(), 0.3)}; }
+};
+
+struct SwingFootHeightCase {
+  using Functor = SwingFootHeightConstraint;
+  static constexpr const char* kName = "SwingFootHeightConstraint";
+  static Functor Make(RandomPoint& r) {
+    return Functor(&DynamicsCase::Model(), r.Uniform(0.0, 0.1));
+  }
+  static Blocks Point(RandomPoint& r) { return {r.Q()}; }
+};
+
+struct TorqueCostCase {
+  using Functor = TorqueCost;
+  static constexpr const char* kName = "TorqueCost";
+  static Functor Make(RandomPoint& r) {
+    return Functor(NodeWeight(static_cast<int>(r.Uniform(0, kN)), kN, std::exp(-1.0),
+                              NodeWeight::Horizon::kInfinite),
+                   1e-4);
+  }
+  static Blocks Point(RandomPoint& r) { return {r.U(), {r.Duration()}}; }
+};
+
+struct SpeedCostCase {
+  using Functor = SpeedCost;
+  static constexpr const char* kName = "SpeedCost";
+  static Functor Make(RandomPoint& r) {
+    return Functor(&DynamicsCase::Model(), kN,
+                   NodeWeight(static_cast<int>(r.Uniform(0, kN)), kN, std::exp(-1.0),
+                              NodeWeight::Horizon::kInfinite),
+                   100.0, 0.5);
+  }
+  static Blocks Point(RandomPoint& r) {
+    Blocks b = r.Stencil(0.05);
+    b.push_back({r.Duration()});
+    return b;
+  }
+};
+
+struct FrictionCostCase {
+  using Functor = FrictionCost;
+  static constexpr const char* kName = "FrictionCost";
+  static Functor Make(RandomPoint& r) {
+    return Functor(&DynamicsCase::Model(), kN,
+                   NodeWeight(static_cast<int>(r.Uniform(0, kN)), kN, std::exp(-1.0),
+                              NodeWeight::Horizon::kInfinite),
+                   1e-6);
+  }
+  static Blocks Point(RandomPoint& r) { return SpeedCostCase::Point(r); }
+};
+
+// The RHC's functors read the current state and reference from RhcConstants:
+// a posture 0.1 rad inside Table 2's box, rates of a few rad/s.
+RhcConstants RandomConstants(RandomPoint& r) {
+  RhcConstants c;
+  const StateBounds b;
+  for (int i = 0; i < kNumJoints; ++i) {
+    c.q0[i] = r.Uniform(b.q_min(i) + 0.1, b.q_max(i) - 0.1);
+    c.qd0[i] = r.Uniform(-3, 3);
+    c.reference[i] = c.q0[i] + r.Uniform(-0.05, 0.05);
+    c.reference[kNumJoints + i] = r.Uniform(-3, 3);
+  }
+  return c;
+}
+
+struct EndpointCostCase {
+  using Functor = EndpointCost;
+  static constexpr const char* kName = "EndpointCost";
+  static Functor Make(RandomPoint& r) {
+    static RhcConstants constants;
+    constants = RandomConstants(r);
+    static double sf[2 * kNumJoints];
+    for (double& w : sf) w = r.Uniform(0.0, 1e4);
+    return Functor(sf, 0.03, &constants);
+  }
+  static Blocks Point(RandomPoint& r) { return {r.Q()}; }
+};
+
+struct RhcIntervalCase {
+  using Functor = RhcIntervalResidual;
+  static constexpr const char* kName = "RhcIntervalResidual";
+  static constexpr double kHorizon_s = 0.01;
+  static RhcConstants& Constants() {
+    static RhcConstants constants;
+    return constants;
+  }
+  static Functor Make(RandomPoint& r) {
+    RhcConstants& constants = Constants();
+    constants = RandomConstants(r);
+    static Penalty dynamics(DynamicsConstraint::kKind, DynamicsConstraint::kNumResiduals, 1e4);
+    static Penalty rate(JointRateConstraint::kKind, JointRateConstraint::kNumResiduals, 1e4);
+    static Penalty limit(BoxConstraint::kKind, BoxConstraint::kNumResiduals, 1e4);
+    const StateBounds b;
+    const double tc = kHorizon_s;
+    const NodeWeight w(0, 1, std::exp(-1.0), NodeWeight::Horizon::kFinite);
+    const BipedModel& model = DynamicsCase::Model();
+    return Functor(
+        tc, &constants, Penalized<DynamicsConstraint>(DynamicsConstraint(&model, 1), &dynamics),
+        TorqueCost(w, 1e-4), SpeedCost(&model, 1, w, 100.0, 0.5), FrictionCost(&model, 1, w, 1e-6),
+        Penalized<JointRateConstraint>(
+            JointRateConstraint(1, JointRateConstraint::Stencil::kBackward, b.qd_min, b.qd_max),
+            &rate),
+        Penalized<BoxConstraint>(BoxConstraint(b.q_min, b.q_max), &limit));
+  }
+  // q(1) within 1 mrad of q(t) + Tc qd(t): inside the q box by 0.1 rad and
+  // qd(1) within 0.2 rad/s of qd(t), inside the qd box by more than 1.8 rad/s,
+  // far from the one-sided rows' kinks (the penalized test has them).
+  static Blocks Point(RandomPoint& r) {
+    const RhcConstants& c = Constants();
+    std::vector<double> q1(kNumJoints);
+    for (int i = 0; i < kNumJoints; ++i) {
+      q1[i] = c.q0[i] + kHorizon_s * c.qd0[i] + r.Uniform(-1e-3, 1e-3);
+    }
+    return {q1, r.U()};
+  }
+};
+
+// --- The typed test.
+
+template <typename Case>
+class FunctorTest : public ::testing::Test {};
+
+using AllFunctors =
+    ::testing::Types<DynamicsCase, PeriodicityCase, JointRateCase, BoxCase, SwingFootHeightCase,
+                     TorqueCostCase, SpeedCostCase, FrictionCostCase, EndpointCostCase,
+                     RhcIntervalCase>;
+TYPED_TEST_SUITE(FunctorTest, AllFunctors);
+
+template <typename F>
+constexpr bool kIsConstraint = false;
+template <>
+constexpr bool kIsConstraint<DynamicsConstraint> = true;
+template <>
+constexpr bool kIsConstraint<PeriodicityConstraint> = true;
+template <>
+constexpr bool kIsConstraint<JointRateConstraint> = true;
+template <>
+constexpr bool kIsConstraint<BoxConstraint> = true;
+template <>
+constexpr bool kIsConstraint<SwingFootHeightConstraint> = true;
+
+// Residuals evaluated at a point (double).
+template <typename F>
+std::vector<double> Evaluate(const ceres::CostFunction& cost, Blocks blocks) {
+  std::vector<const double*> params;
+  for (const auto& b : blocks) params.push_back(b.data());
+  std::vector<double> r(cost.num_residuals());
+  EXPECT_TRUE(cost.Evaluate(params.data(), r.data(), nullptr));
+  return r;
+}
+
+TYPED_TEST(FunctorTest, JacobianMatchesNumericalDifferentiation) {
+  using Case = TypeParam;
+  using F = typename Case::Functor;
+  RandomPoint r(std::hash<std::string>()(Case::kName) % 1000);
   for (int k = 0; k < kPoints; ++k) {
-    const auto q = r.Q();
-    ExpectGradientsMatch(cost.get(), {r.Near(q, 0.05), q, r.Near(q, 0.05), r.U(), {r.Duration()}},
-                         "dynamics");
+    std::unique_ptr<ceres::CostFunction> cost(CreateAutoDiff(new F(Case::Make(r))));
+    ExpectGradientsMatch(cost.get(), Case::Point(r), Case::kName);
   }
 }
 
-TEST(ResidualsTest, DynamicsResidualValueIsEquationOfMotion) {
+// Penalized<C> with nonzero multipliers, on both sides of every one-sided
+// row, clear of the kinks.
+TYPED_TEST(FunctorTest, PenalizedJacobianMatchesNumericalDifferentiation) {
+  using Case = TypeParam;
+  using F = typename Case::Functor;
+  if constexpr (kIsConstraint<F>) {
+    RandomPoint r(std::hash<std::string>()(Case::kName) % 1000 + 1);
+    int probed = 0, active = 0, inactive = 0;
+    for (int attempt = 0; probed < kPoints && attempt < 100 * kPoints; ++attempt) {
+      const F functor = Case::Make(r);
+      const Blocks point = Case::Point(r);
+      std::unique_ptr<ceres::CostFunction> pure(CreateAutoDiff(new F(functor)));
+      const std::vector<double> values = Evaluate<F>(*pure, point);
+      constexpr int kRows = NumConstraintRows(F::kKind, F::kNumResiduals);
+      double rows[kRows];
+      ConstraintRows(F::kKind, F::kNumResiduals, values.data(), functor.lower().data(),
+                     functor.upper().data(), rows);
+      // Multipliers from a random earlier point: c + lambda / rho anywhere.
+      Penalty penalty(F::kKind, F::kNumResiduals, r.Uniform(0.5, 5.0));
+      double shift[kRows];
+      for (double& s : shift) s = r.Uniform(-0.1, 0.1);
+      penalty.UpdateMultipliers(shift);
+      bool near_kink = false;
+      for (int i = 0; i < kRows; ++i) {
+        const double shifted = rows[i] + penalty.lambda()[i] / penalty.rho();
+        near_kink |= F::kKind != ConstraintKind::kEquality && std::abs(shifted) < kKinkMargin;
+        (shifted > 0 ? active : inactive) += 1;
+      }
+      if (near_kink) continue;
+      std::unique_ptr<ceres::CostFunction> cost(Penalized<F>::Create(functor, &penalty));
+      ExpectGradientsMatch(cost.get(), point, std::string("Penalized<") + Case::kName + ">");
+      ++probed;
+    }
+    EXPECT_EQ(probed, kPoints);
+    if (F::kKind != ConstraintKind::kEquality) {
+      EXPECT_GT(active, 0);  // both sides of the one-sided rows were probed
+      EXPECT_GT(inactive, 0);
+    }
+  }
+}
+
+template <typename... Cases>
+std::set<std::string> CaseNames(::testing::Types<Cases...>) {
+  return {Cases::kName...};
+}
+
+// The typed list names every functor class of residuals/: a class that
+// declares kNumResiduals (Ceres' functor interface).
+TEST(FunctorListTest, NamesEveryFunctorOfResiduals) {
+  const std::set<std::string> listed = CaseNames(AllFunctors());
+  const std::regex class_declaration(R"(^class (\w+) \{)");
+  std::set<std::string> declared;
+  for (const auto& entry :
+       std::filesystem::directory_iterator(std::string(BIPED_SOURCE_DIR) + "/residuals")) {
+    std::ifstream in(entry.path());
+    std::string line, current;
+    while (std::getline(in, line)) {
+      std::smatch match;
+      if (std::regex_search(line, match, class_declaration)) current = match[1];
+      if (!current.empty() && line.find("static constexpr int kNumResiduals") != std::string::npos) {
+        declared.insert(current);
+      }
+    }
+  }
+  // Penalized<C> is the adapter (probed for every constraint above).
+  declared.erase("Penalized");
+  for (const std::string& name : declared) {
+    EXPECT_TRUE(listed.count(name)) << name << " (residuals/) has no case in AllFunctors";
+  }
+  EXPECT_EQ(declared.size(), listed.size());
+}
+
+// --- Values against their formulas.
+
+TEST(ResidualsTest, DynamicsConstraintIsTheEquationOfMotion) {
   const BipedModel model;
-  DynamicsResidual::PenaltyType penalty(ConstraintKind::kEquality, 4.0);
-  const DynamicsResidual f(&model, kN, &penalty);
+  const DynamicsConstraint f(&model, kN);
   RandomPoint r(2);
   const auto q = r.Q(), qp = r.Near(q, 0.05), qn = r.Near(q, 0.05), u = r.U();
   const double T = 0.8, dt = T / kN;
@@ -114,19 +411,12 @@ TEST(ResidualsTest, DynamicsResidualValueIsEquationOfMotion) {
   const Vec5<double> expected =
       model.InverseDynamics(Vec5<double>(q.data()), qd, qdd, Vec2<double>(0, 0)) -
       Vec5<double>(u.data());
-  double residual[5];
-  ASSERT_TRUE(f(qp.data(), q.data(), qn.data(), u.data(), &T, residual));
-  for (int i = 0; i < 5; ++i) EXPECT_NEAR(residual[i], 2.0 * expected(i), 1e-9);
+  double defect[5];
+  ASSERT_TRUE(f(qp.data(), q.data(), qn.data(), u.data(), &T, defect));
+  for (int i = 0; i < 5; ++i) EXPECT_NEAR(defect[i], expected(i), 1e-9);
 }
 
-TEST(ResidualsTest, TorqueCostGradientsAndValue) {
-  RandomPoint r(3);
-  for (int k = 0; k < kPoints; ++k) {
-    const int node = k % kN;
-    const NodeWeight w(node, kN, std::exp(-1.0), NodeWeight::Horizon::kInfinite);
-    std::unique_ptr<ceres::CostFunction> cost(TorqueCost::Create(w, 1e-4));
-    ExpectGradientsMatch(cost.get(), {r.U(), {r.Duration()}}, "torque");
-  }
+TEST(ResidualsTest, TorqueCostIsTheWeightedSquaredTorque) {
   // r^T r = wu w_j |u|^2 with w_j = eps^(j T / N) (T / N) / (1 - eps^T).
   const double T = 0.8, eps = std::exp(-1.0);
   const NodeWeight w(10, kN, eps, NodeWeight::Horizon::kInfinite);
@@ -143,18 +433,10 @@ TEST(ResidualsTest, TorqueCostGradientsAndValue) {
   EXPECT_NEAR(wf(0.01), 0.01, 1e-17);
 }
 
-TEST(ResidualsTest, SpeedCostGradientsAndValue) {
-  const BipedModel model;
-  RandomPoint r(4);
-  for (int k = 0; k < kPoints; ++k) {
-    const NodeWeight w(k, kN, std::exp(-1.0), NodeWeight::Horizon::kInfinite);
-    std::unique_ptr<ceres::CostFunction> cost(SpeedCost::Create(&model, kN, w, 100.0, 0.5));
-    const auto q = r.Q();
-    ExpectGradientsMatch(cost.get(), {r.Near(q, 0.05), q, r.Near(q, 0.05), {r.Duration()}},
-                         "speed");
-  }
+TEST(ResidualsTest, SpeedCostIsTheHipVelocity) {
   // The hip's velocity by finite differences of its position along the node
   // stencil: (p_hip(q(j+1)) - p_hip(q(j-1))) / (2 dt) to first order.
+  const BipedModel model;
   const double T = 0.8, dt = T / kN;
   const NodeWeight w(0, kN, std::exp(-1.0), NodeWeight::Horizon::kInfinite);
   const SpeedCost f(&model, kN, w, 1.0, 0.0);
@@ -167,36 +449,9 @@ TEST(ResidualsTest, SpeedCostGradientsAndValue) {
   EXPECT_NEAR(res / std::sqrt(w(T)), v, 1e-9);
 }
 
-TEST(ResidualsTest, FrictionCostGradients) {
+TEST(ResidualsTest, PeriodicityConstraintIsZeroOnAnImpactConsistentPair) {
   const BipedModel model;
-  RandomPoint r(5);
-  for (int k = 0; k < kPoints; ++k) {
-    const NodeWeight w(k, kN, std::exp(-1.0), NodeWeight::Horizon::kInfinite);
-    std::unique_ptr<ceres::CostFunction> cost(FrictionCost::Create(&model, kN, w, 1e-6));
-    const auto q = r.Q();
-    ExpectGradientsMatch(cost.get(), {r.Near(q, 0.05), q, r.Near(q, 0.05), {r.Duration()}},
-                         "friction");
-  }
-}
-
-TEST(ResidualsTest, PeriodicityResidualGradients) {
-  const BipedModel model;
-  PeriodicityResidual::PenaltyType penalty(ConstraintKind::kEquality, 2.0);
-  std::unique_ptr<ceres::CostFunction> cost(PeriodicityResidual::Create(&model, kN, &penalty));
-  RandomPoint r(6);
-  for (int k = 0; k < kPoints; ++k) {
-    const auto q0 = r.Q(), qe = r.Q();
-    ExpectGradientsMatch(cost.get(),
-                         {r.Near(q0, 0.05), q0, r.Near(q0, 0.05), r.Near(qe, 0.1),
-                          r.Near(qe, 0.05), qe, {r.Duration()}},
-                         "periodicity");
-  }
-}
-
-TEST(ResidualsTest, PeriodicityResidualIsZeroOnAnImpactConsistentPair) {
-  const BipedModel model;
-  PeriodicityResidual::PenaltyType penalty(ConstraintKind::kEquality, 1.0);
-  const PeriodicityResidual f(&model, kN, &penalty);
+  const PeriodicityConstraint f(&model, kN);
   const double T = 0.8, dt = T / kN;
   // End of a step: q(N-2), q(N-1), q(N) on a line with velocity qd_end.
   const Vec5<double> q_end(0.32, -0.07, -0.16, -0.41, 0.07), qd_end(0.8, -0.5, 0.3, 1.0, -1.0);
@@ -209,62 +464,32 @@ TEST(ResidualsTest, PeriodicityResidualIsZeroOnAnImpactConsistentPair) {
   for (double v : res) EXPECT_NEAR(v, 0.0, 1e-12);
 }
 
-// The one-sided residuals have a kink where c + lambda / rho = 0; no
-// derivative exists there, so the points are drawn clear of it (farther than
-// the numerical steps reach), on both sides.
-constexpr double kKinkMargin = 0.3;
-
-TEST(ResidualsTest, SwingFootHeightResidualGradients) {
+TEST(ResidualsTest, BoxAndFootHeightRowsAreTheirInequalities) {
+  // c = (v - upper, lower - v) for a box, lower - v for a lower bound.
+  const BoxConstraint box(Vec5<double>::Constant(-1.0), Vec5<double>::Constant(2.0));
+  const double x[5] = {-3, 0, 2, 5, 1};
+  double v[5], c[10];
+  ASSERT_TRUE(box(x, v));
+  ConstraintRows(BoxConstraint::kKind, 5, v, box.lower().data(), box.upper().data(), c);
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_EQ(c[i], x[i] - 2.0);
+    EXPECT_EQ(c[5 + i], -1.0 - x[i]);
+  }
+  EXPECT_EQ(RowViolation(ConstraintKind::kBox, 10, c), 3.0);  // x = 5 against 2
   const BipedModel model;
-  RandomPoint r(7);
-  int active = 0;
-  for (int k = 0; k < kPoints;) {
-    SwingFootHeightResidual::PenaltyType penalty(ConstraintKind::kInequality, 5.0);
-    const double min_height = r.Uniform(0.0, 0.1);
-    const SwingFootHeightResidual f(&model, min_height, &penalty);
-    const auto q = r.Q();
-    double c;
-    f.Constraint(q.data(), &c);
-    if (std::abs(c) < 0.01 * kKinkMargin) continue;
-    active += c > 0;
-    std::unique_ptr<ceres::CostFunction> cost(
-        SwingFootHeightResidual::Create(&model, min_height, &penalty));
-    ExpectGradientsMatch(cost.get(), {q}, "swing foot height");
-    ++k;
-  }
-  EXPECT_GT(active, 0);  // both sides were probed
-  EXPECT_LT(active, kPoints);
-}
-
-TEST(ResidualsTest, JointRateBoundResidualGradients) {
-  RandomPoint r(8);
-  const StateBounds b;
-  int active = 0;
-  for (int k = 0; k < kPoints;) {
-    JointRateBoundResidual::PenaltyType penalty(ConstraintKind::kInequality, 5.0);
-    const auto stencil = k % 2 ? JointRateBoundResidual::Stencil::kCentral
-                               : JointRateBoundResidual::Stencil::kBackward;
-    const JointRateBoundResidual f(kN, stencil, b.qd_min, b.qd_max, &penalty);
-    // Steps of up to 0.1 rad over dt = T / 50: some rates leave the box.
-    const auto q = r.Q(), qa = r.Near(q, 0.1), qc = r.Near(q, 0.1);
-    const double T = r.Duration();
-    double c[10];
-    f.Constraint(qa.data(), q.data(), qc.data(), &T, c);
-    bool near_kink = false;
-    for (double ci : c) near_kink |= std::abs(ci) < kKinkMargin;
-    if (near_kink) continue;
-    for (double ci : c) active += ci > 0;
-    std::unique_ptr<ceres::CostFunction> cost(
-        JointRateBoundResidual::Create(kN, stencil, b.qd_min, b.qd_max, &penalty));
-    ExpectGradientsMatch(cost.get(), {qa, q, qc, {T}}, "joint rate");
-    ++k;
-  }
-  EXPECT_GT(active, 0);
+  const SwingFootHeightConstraint height(&model, 0.05);
+  const Vec5<double> qf = PaperPreImpactPosture(model);  // foot on the ground
+  double h;
+  ASSERT_TRUE(height(qf.data(), &h));
+  EXPECT_NEAR(h, 0.0, 1e-12);
+  ConstraintRows(SwingFootHeightConstraint::kKind, 1, &h, height.lower().data(),
+                 height.upper().data(), c);
+  EXPECT_NEAR(RowViolation(ConstraintKind::kLowerBound, 1, c), 0.05, 1e-12);
 }
 
 TEST(ResidualsTest, PenaltyIsTheAugmentedLagrangian) {
   // 1/2 r^2 - (lambda c + rho c^2 / 2) is independent of c where active.
-  Penalty<1> eq(ConstraintKind::kEquality, 7.0);
+  Penalty eq(ConstraintKind::kEquality, 1, 7.0);
   const double c0 = 0.3;
   eq.UpdateMultipliers(&c0);  // lambda = 2.1
   EXPECT_DOUBLE_EQ(eq.lambda()[0], 2.1);
@@ -273,7 +498,7 @@ TEST(ResidualsTest, PenaltyIsTheAugmentedLagrangian) {
     eq.Apply(&c, &r);
     EXPECT_NEAR(0.5 * r * r - (2.1 * c + 3.5 * c * c), 0.5 * 2.1 * 2.1 / 7.0, 1e-12);
   }
-  Penalty<1> ineq(ConstraintKind::kInequality, 7.0);
+  Penalty ineq(ConstraintKind::kLowerBound, 1, 7.0);
   const double satisfied = -1.0;
   ineq.UpdateMultipliers(&satisfied);
   EXPECT_EQ(ineq.lambda()[0], 0.0);  // projected

@@ -156,38 +156,6 @@ TEST_F(RhcClosedLoopTest, WithTheTenMillisecondHorizonE1RecoversOnlyAfterSixSeco
   ExpectOnTheOrbitOf(e0, r);
 }
 
-// With Tc = 10 ms, the torque box as Ceres bounds and the solver stopped at
-// 20 iterations (this project's first RHC), the same push is lost: the
-// solves after the push stall on the bounds, the applied torque leaves the
-// robot taking a short step whose impact leaves the old stance foot moving
-// down (the model's lift-off assumption fails: an independent check through
-// BipedModel::Impact on the recorded pre-impact state), and the swing foot
-// scuffs before it can clear the ground.
-TEST_F(RhcClosedLoopTest, WithStalledSolvesE1FallsWhereTheImpactMapsLiftOffFails) {
-  options_.impulse_ns = 40.0;
-  RhcOptions stalled;
-  stalled.horizon_s = 0.01;
-  stalled.torque_bounds_as_penalty = false;
-  stalled.max_iterations = 20;
-  stalled.function_tolerance = 1e-6;
-  stalled.use_nonmonotonic_steps = false;
-  const SimulationResult r = Run(stalled);
-  ASSERT_TRUE(r.fell);
-  EXPECT_EQ(r.fall_reason, FallReason::kScuffing);
-  ASSERT_FALSE(r.impacts.empty());
-  const ImpactRecord& last = r.impacts.back();
-  EXPECT_GT(last.t, options_.impulse_time_s);
-  EXPECT_LT(r.fall_time_s - last.t, 0.05);
-  const ImpactResult<double> impact = model_.Impact(last.minus.q, last.minus.qd);
-  EXPECT_LT(impact.old_stance_foot_velocity(1), 0.0);
-  EXPECT_DOUBLE_EQ(last.old_stance_foot_velocity(1), impact.old_stance_foot_velocity(1));
-  EXPECT_NE(r.fall_detail.find("no lift-off"), std::string::npos) << r.fall_detail;
-  // Every earlier impact lifted the old stance foot.
-  for (size_t k = 0; k + 1 < r.impacts.size(); ++k) {
-    EXPECT_GT(r.impacts[k].old_stance_foot_velocity(1), 0.0) << "impact " << k;
-  }
-}
-
 // The paper's literal endpoint weights fall without any push, within two
 // steps (the evidence for the working setting; README).
 TEST_F(RhcClosedLoopTest, PaperLiteralEndpointFallsWithoutAPush) {

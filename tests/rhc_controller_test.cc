@@ -1,5 +1,6 @@
-// The receding horizon controller's pieces: its functors against numerical
-// derivatives, the reference lookup, and one step with a stiff endpoint.
+// The receding horizon controller's pieces: the endpoint's velocity, the
+// reference lookup, one step with a stiff endpoint, and a pushed state's solve
+// against the minimizer.  (Its functors' derivatives: residuals_test.cc.)
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -9,7 +10,6 @@
 #include "biped/gait.h"
 #include "biped/gait_reference.h"
 #include "biped/rhc_controller.h"
-#include "ceres/gradient_checker.h"
 #include "gtest/gtest.h"
 #include "residuals/endpoint_cost.h"
 #include "residuals/rhc_interval_residual.h"
@@ -23,58 +23,6 @@ Gait PaperGait() {
   CHECK(ReadGaitFile(std::string(BIPED_SOURCE_DIR) + "/data/gait_vd0.5.csv", &gait, &error))
       << error;
   return gait;
-}
-
-void ExpectGradientsMatch(const ceres::CostFunction* cost, std::vector<double*> params) {
-  ceres::NumericDiffOptions options;
-  options.ridders_relative_initial_step_size = 1e-5;  // see residuals_test.cc
-  ceres::GradientChecker checker(cost, static_cast<const std::vector<const ceres::Manifold*>*>(
-                                           nullptr),
-                                 options);
-  ceres::GradientChecker::ProbeResults results;
-  EXPECT_TRUE(checker.Probe(params.data(), 1e-6, &results)) << results.error_log;
-}
-
-TEST(RhcControllerTest, FunctorGradients) {
-  const BipedModel model;
-  const Gait gait = PaperGait();
-  std::mt19937 rng(3);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  const double tc = 0.01;
-  const StateBounds sb;
-  const NodeWeight w(0, 1, std::exp(-1.0), NodeWeight::Horizon::kFinite);
-  DynamicsResidual::PenaltyType dyn(ConstraintKind::kEquality, 1e4);
-  JointRateBoundResidual::PenaltyType rate(ConstraintKind::kInequality, 1e2);
-  JointLimitResidual::PenaltyType limit(ConstraintKind::kInequality, 1e2);
-  for (int k = 0; k < 10; ++k) {
-    const GaitNode& node = gait.nodes[5 * k];
-    RhcConstants constants;
-    for (int i = 0; i < kNumJoints; ++i) {
-      constants.q0[i] = node.q(i);
-      constants.qd0[i] = node.qd(i) + 0.5 * unit(rng);
-      constants.reference[i] = node.q(i) + 0.01 * unit(rng);
-      constants.reference[5 + i] = node.qd(i) + 0.2 * unit(rng);
-    }
-    // A q(1) clear of the one-sided constraints' kinks: the gait presses
-    // the knees against their bounds, so q(1) is moved off them.
-    double q1[5], u0[5];
-    for (int i = 0; i < kNumJoints; ++i) {
-      q1[i] = node.q(i) + tc * node.qd(i) + 1e-4 * unit(rng);
-      q1[i] = std::clamp(q1[i], sb.q_min(i) + 0.01, sb.q_max(i) - 0.01);
-      u0[i] = node.u(i) + 10 * unit(rng);
-    }
-    const RhcIntervalResidual interval(
-        tc, &constants, DynamicsResidual(&model, 1, &dyn), TorqueCost(w, 1e-4),
-        SpeedCost(&model, 1, w, 100, 0.5), FrictionCost(&model, 1, w, 1e-6),
-        JointRateBoundResidual(1, JointRateBoundResidual::Stencil::kBackward, sb.qd_min,
-                               sb.qd_max, &rate),
-        JointLimitResidual(sb.q_min, sb.q_max, &limit));
-    std::unique_ptr<ceres::CostFunction> a(RhcIntervalResidual::Create(interval));
-    ExpectGradientsMatch(a.get(), {q1, u0});
-    const double sf[10] = {1, 2, 3, 4, 5, 1e-3, 2e-3, 3e-3, 4e-3, 5e-3};
-    std::unique_ptr<ceres::CostFunction> b(EndpointCost::Create(sf, tc, &constants));
-    ExpectGradientsMatch(b.get(), {q1});
-  }
 }
 
 TEST(RhcControllerTest, EndpointVelocityIsTheBackwardDifference) {
@@ -125,7 +73,7 @@ TEST(RhcControllerTest, StiffEndpointLandsOnTheReference) {
   in.qd = node.qd;
   const Vec5<double> u = rhc.Compute(in);
   ASSERT_TRUE(rhc.last_summary().IsSolutionUsable());
-  const Vec5<double> target(rhc.constants().reference);
+  const Vec5<double> target = rhc.last_reference().head<kNumJoints>();
   EXPECT_LT((rhc.last_q1() - target).cwiseAbs().maxCoeff(), 1e-7);
   // The reference is the gait 10 ms ahead: reaching it from the gait takes
   // about the gait's torque.
@@ -139,9 +87,7 @@ TEST(RhcControllerTest, StiffEndpointLandsOnTheReference) {
 // problem is convex (linear dynamics in q(1), u(0) at the fixed x(t); convex
 // one-sided penalties), so a converged solve is the unique minimizer: the
 // default solve reaches it (checked against a far tighter, far longer solve)
-// with the dynamics kept.  The torque box as Ceres bounds does not get there
-// in 20 iterations (its projected steps crawl: the reason for the default;
-// RhcOptions::torque_bounds_as_penalty).
+// with the dynamics kept.
 ControllerInput PushedState(const BipedModel& model, const Gait& gait) {
   const GaitNode& node = gait.nodes[25];
   const Mat5<double> M = model.MassMatrix(node.q);
@@ -167,7 +113,6 @@ TEST(RhcControllerTest, PushedStateSolveReachesTheMinimizer) {
   RhcOptions tight;
   tight.function_tolerance = 1e-16;
   tight.max_iterations = 5000;
-  tight.use_nonmonotonic_steps = false;
   RhcController reference(model, gait, tight);
   const Vec5<double> u_ref = reference.Compute(in);
   EXPECT_LT((u - u_ref).cwiseAbs().maxCoeff(), 1e-2) << u.transpose() << " vs "
@@ -178,14 +123,6 @@ TEST(RhcControllerTest, PushedStateSolveReachesTheMinimizer) {
               ((u_ref - bounds.u_min).cwiseAbs().minCoeff() < 1e-3))
       << u_ref.transpose();
   EXPECT_LT(rhc.max_torque_bound_violation(), 1e-2);
-
-  RhcOptions bounded;
-  bounded.torque_bounds_as_penalty = false;
-  bounded.max_iterations = 20;
-  RhcController ceres_bounds(model, gait, bounded);
-  ceres_bounds.Compute(in);
-  EXPECT_EQ(ceres_bounds.last_summary().termination_type, ceres::NO_CONVERGENCE);
-  EXPECT_GT(ceres_bounds.last_summary().final_cost, 1.01 * reference.last_summary().final_cost);
 }
 
 }  // namespace

@@ -159,7 +159,6 @@ TEST_F(SimulateToolTest, RhcIsTheDefaultAndReportsItsSolves) {
   EXPECT_TRUE(summary.Has("rhc_max_dynamics_defect_nm"));
   EXPECT_EQ(summary["rhc_failed_solves"].number, 0.0);
   EXPECT_EQ(summary["rhc_iteration_limit_hits"].number, 0.0);
-  EXPECT_EQ(summary["rhc_torque_bounds"].string, "penalty");
   EXPECT_TRUE(summary.Has("rhc_max_torque_bound_violation_nm"));
 }
 
@@ -241,11 +240,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"--gait={gait} --friction_mu=0", "--friction_mu"},
         BadInput{"--gait={gait} --contact=glued", "--contact"},
         BadInput{"--gait={gait} --pd_kp=-1", "--pd_kp"},
-        BadInput{"--gait={gait} --controller=rhc --rhc_torque_bounds=soft", "--rhc_torque_bounds"},
-        BadInput{"--gait={gait} --controller=rhc --rhc_torque_rho=0", "--rhc_torque_rho"},
+        BadInput{"--gait={gait} --controller=rhc --rhc_horizon_s=0", "--rhc_horizon_s"},
         BadInput{"--gait={gait} --controller=rhc --rhc_max_iterations=0", "--rhc_max_iterations"},
-        BadInput{"--gait={gait} --controller=rhc --rhc_function_tolerance=-1",
-                 "--rhc_function_tolerance"},
         BadInput{"--gait={gait} --no_such_flag=1", "no_such_flag"},
         BadInput{"--gait={gait} --out_csv=/no/such/folder/run.csv", "--out_csv"},
         BadInput{"--gait=/no/such/gait.csv", "/no/such/gait.csv:0:"}));

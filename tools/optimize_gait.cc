@@ -12,6 +12,8 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -52,9 +54,6 @@ DEFINE_int32(max_iterations, 200, "most Levenberg-Marquardt iterations per stage
 DEFINE_double(initial_rho_scale, 1.0,
               "factor on every family's initial penalty weight (dynamics 3e-4, periodicity "
               "3e-2, joint rates 3e-4, foot height 3, joint limits 3e-2; > 0)");
-DEFINE_bool(q_box_as_bounds, false,
-            "impose the q box as Ceres parameter bounds (with an active set) instead of "
-            "augmented-Lagrangian residuals; slower, for comparison");
 DEFINE_double(rho_growth, 10.0, "factor on a penalty weight whose family stalls (> 1)");
 DEFINE_string(linear_solver, "sparse_schur",
               "Ceres linear solver: sparse_schur, sparse_normal_cholesky, dense_schur, "
@@ -83,45 +82,28 @@ std::vector<double> ParseListFlag(const char* name, const std::string& text, int
   return values;
 }
 
-void RequireFinite(const char* name, double value) {
-  if (!std::isfinite(value)) tools::FlagError(name, "must be a finite number");
+// The flag of each GaitProblemOptions / GuessPerturbation field that can be
+// wrong.
+const char* FlagOfField(const std::string& field) {
+  static const std::map<std::string, const char*> flags = {
+      {"num_intervals", "N"},        {"vd_mps", "vd"},
+      {"wu", "wu"},                  {"wv", "wv"},
+      {"wr", "wr"},                  {"epsilon", "epsilon"},
+      {"q_min", "x_min"},            {"qd_min", "x_min"},
+      {"u_min", "u_min"},            {"qf", "qf"},
+      {"clearance_m", "clearance_m"}, {"landing_clearance_m", "landing_clearance_m"},
+      {"min_duration_s", "T_min_s"}, {"max_duration_s", "T_max_s"}, {"initial_rho", "initial_rho_scale"},
+      {"rho_growth", "rho_growth"},  {"max_stages", "max_stages"},
+      {"max_iterations_per_stage", "max_iterations"}, {"num_threads", "num_threads"},
+      {"q_rad", "perturb_q_rad"},    {"u_nm", "perturb_u_nm"},
+      {"t_fraction", "perturb_t_fraction"}};
+  const auto it = flags.find(field);
+  CHECK(it != flags.end()) << "no flag for option " << field;
+  return it->second;
 }
 
 GaitProblemOptions OptionsFromFlags(const BipedModel& model) {
   GaitProblemOptions o;
-  for (const auto& [name, value] :
-       std::vector<std::pair<const char*, double>>{{"vd", FLAGS_vd}, {"wu", FLAGS_wu},
-                                                   {"wv", FLAGS_wv}, {"wr", FLAGS_wr},
-                                                   {"epsilon", FLAGS_epsilon},
-                                                   {"clearance_m", FLAGS_clearance_m},
-                                                   {"T_min_s", FLAGS_T_min_s},
-                                                   {"T_max_s", FLAGS_T_max_s},
-                                                   {"initial_rho_scale", FLAGS_initial_rho_scale},
-                                                   {"rho_growth", FLAGS_rho_growth}}) {
-    RequireFinite(name, value);
-  }
-  if (FLAGS_N < 4) tools::FlagError("N", "must be >= 4, got " + std::to_string(FLAGS_N));
-  if (FLAGS_N % 2 != 0) {
-    tools::FlagError("N", "must be even (the clearance node is N/2), got " +
-                              std::to_string(FLAGS_N));
-  }
-  if (!(FLAGS_vd > 0)) tools::FlagError("vd", "must be > 0, got " + FormatDouble(FLAGS_vd));
-  if (!(FLAGS_epsilon > 0 && FLAGS_epsilon < 1)) {
-    tools::FlagError("epsilon", "must be in (0, 1), got " + FormatDouble(FLAGS_epsilon));
-  }
-  for (const auto& [name, value] : std::vector<std::pair<const char*, double>>{
-           {"wu", FLAGS_wu}, {"wv", FLAGS_wv}, {"wr", FLAGS_wr}}) {
-    if (value < 0) tools::FlagError(name, "must be >= 0, got " + FormatDouble(value));
-  }
-  if (!(FLAGS_clearance_m >= 0)) tools::FlagError("clearance_m", "must be >= 0");
-  if (!(FLAGS_T_min_s > 0)) tools::FlagError("T_min_s", "must be > 0");
-  if (!(FLAGS_T_max_s > FLAGS_T_min_s)) tools::FlagError("T_max_s", "must be above --T_min_s");
-  if (FLAGS_max_stages < 1) tools::FlagError("max_stages", "must be >= 1");
-  if (FLAGS_max_iterations < 1) tools::FlagError("max_iterations", "must be >= 1");
-  if (!(FLAGS_initial_rho_scale > 0)) tools::FlagError("initial_rho_scale", "must be > 0");
-  if (!(FLAGS_rho_growth > 1)) tools::FlagError("rho_growth", "must be > 1");
-  if (FLAGS_num_threads < 1) tools::FlagError("num_threads", "must be >= 1");
-
   o.num_intervals = FLAGS_N;
   o.vd_mps = FLAGS_vd;
   o.wu = FLAGS_wu;
@@ -129,28 +111,14 @@ GaitProblemOptions OptionsFromFlags(const BipedModel& model) {
   o.wr = FLAGS_wr;
   o.epsilon = FLAGS_epsilon;
   o.clearance_m = FLAGS_clearance_m;
-  if (!(FLAGS_landing_clearance_m >= 0)) tools::FlagError("landing_clearance_m", "must be >= 0");
   o.landing_clearance_m = FLAGS_landing_clearance_m;
   o.min_duration_s = FLAGS_T_min_s;
   o.max_duration_s = FLAGS_T_max_s;
-
   const std::vector<double> x_min = ParseListFlag("x_min", FLAGS_x_min, 2 * kNumJoints);
   const std::vector<double> x_max = ParseListFlag("x_max", FLAGS_x_max, 2 * kNumJoints);
   const std::vector<double> u_min = ParseListFlag("u_min", FLAGS_u_min, kNumJoints);
   const std::vector<double> u_max = ParseListFlag("u_max", FLAGS_u_max, kNumJoints);
-  for (int i = 0; i < 2 * kNumJoints; ++i) {
-    if (x_min[i] > x_max[i]) {
-      tools::FlagError("x_min", "entry " + std::to_string(i + 1) + " (" +
-                                    FormatDouble(x_min[i]) + ") is above --x_max's (" +
-                                    FormatDouble(x_max[i]) + ")");
-    }
-  }
   for (int i = 0; i < kNumJoints; ++i) {
-    if (u_min[i] > u_max[i]) {
-      tools::FlagError("u_min", "entry " + std::to_string(i + 1) + " (" +
-                                    FormatDouble(u_min[i]) + ") is above --u_max's (" +
-                                    FormatDouble(u_max[i]) + ")");
-    }
     o.state_bounds.q_min(i) = x_min[i];
     o.state_bounds.q_max(i) = x_max[i];
     o.state_bounds.qd_min(i) = x_min[kNumJoints + i];
@@ -162,53 +130,55 @@ GaitProblemOptions OptionsFromFlags(const BipedModel& model) {
   if (!PreImpactPostureFromAbsoluteAngles(model, Vec5<double>(theta.data()), &o.qf)) {
     tools::FlagError("qf", "no swing-calf angle puts the swing foot on the ground");
   }
-  if (!o.state_bounds.Contains(o.qf, Vec5<double>::Zero())) {
-    tools::FlagError("qf", "the projected posture q = " + FormatDouble(o.qf(0)) + "," +
-                               FormatDouble(o.qf(1)) + "," + FormatDouble(o.qf(2)) + "," +
-                               FormatDouble(o.qf(3)) + "," + FormatDouble(o.qf(4)) +
-                               " (relative) is outside --x_min/--x_max");
-  }
-
   o.max_stages = FLAGS_max_stages;
   o.max_iterations_per_stage = FLAGS_max_iterations;
   for (double& rho : o.initial_rho) rho *= FLAGS_initial_rho_scale;
   o.rho_growth = FLAGS_rho_growth;
   o.num_threads = FLAGS_num_threads;
-  o.q_box_as_bounds = FLAGS_q_box_as_bounds;
   o.log_iterations = FLAGS_progress;
-  if (!ceres::StringToLinearSolverType(FLAGS_linear_solver,
-                                       &o.linear_solver)) {
+  if (!ceres::StringToLinearSolverType(FLAGS_linear_solver, &o.linear_solver)) {
     tools::FlagError("linear_solver", "unknown solver '" + FLAGS_linear_solver + "'");
   }
-  if (!ceres::StringToSparseLinearAlgebraLibraryType(
-          FLAGS_sparse_library, &o.sparse_library)) {
+  if (!ceres::StringToSparseLinearAlgebraLibraryType(FLAGS_sparse_library, &o.sparse_library)) {
     tools::FlagError("sparse_library", "unknown library '" + FLAGS_sparse_library + "'");
   }
-  const std::string invalid = o.Validate();
-  if (!invalid.empty()) tools::InputError(invalid);
+  if (const std::optional<OptionError> error = o.Validate()) {
+    tools::FlagError(FlagOfField(error->field), error->message);
+  }
   return o;
 }
 
 void PrintViolations(const ConstraintViolations& v, const GaitProblemOptions& o) {
   std::printf("constraint violations (tolerance):\n");
-  std::printf("  dynamics eq. 18     %.3e N*m (%.0e)\n", v.dynamics_nm, o.dynamics_tolerance_nm);
-  std::printf("  periodicity eq. 21  %.3e (%.0e)\n", v.periodicity, o.periodicity_tolerance);
-  std::printf("  final posture eq. 20 %.3e (%.0e)\n", v.final_posture, o.periodicity_tolerance);
-  std::printf("  joint rates eq. 22  %.3e rad/s (%.0e)\n", v.joint_rate_radps,
+  std::printf("  dynamics eq. 18       %.3e N*m (%.0e)\n", v.dynamics_nm(),
+              o.dynamics_tolerance_nm);
+  std::printf("  periodicity eq. 21    %.3e rad/s (%.0e)\n", v.periodicity(),
+              o.periodicity_tolerance);
+  std::printf("  final posture eq. 20  %.3e rad (%.0e)\n", v.final_posture,
+              o.periodicity_tolerance);
+  std::printf("  joint rates eq. 22    %.3e rad/s (%.0e)\n", v.joint_rate_radps(),
               o.inequality_tolerance);
-  std::printf("  clearance eq. 24    %.3e m (%.0e)\n", v.clearance_m, o.inequality_tolerance);
-  std::printf("  foot below ground   %.3e m (%.0e)\n", v.foot_below_ground_m,
+  std::printf("  clearance eq. 24      %.3e m (%.0e)\n", v.clearance_m, o.inequality_tolerance);
+  std::printf("  swing foot height     %.3e m (%.0e)\n", v.foot_height_m(),
               o.inequality_tolerance);
-  std::printf("  q box, u box        %.3e, %.3e\n", v.q_box, v.u_box);
+  std::printf("  q box, u box          %.3e rad, %.3e N*m (%.0e)\n", v.q_box(), v.u_box,
+              o.inequality_tolerance);
 }
 
 int Run() {
   const BipedModel model;
   const GaitProblemOptions options = OptionsFromFlags(model);
+  GuessPerturbation perturbation;
+  perturbation.seed = static_cast<unsigned>(FLAGS_perturb_seed);
+  perturbation.q_rad = FLAGS_perturb_q_rad;
+  perturbation.u_nm = FLAGS_perturb_u_nm;
+  perturbation.t_fraction = FLAGS_perturb_t_fraction;
+  if (const std::optional<OptionError> error = perturbation.Validate()) {
+    tools::FlagError(FlagOfField(error->field), error->message);
+  }
   GaitProblem problem(model, options);
   if (FLAGS_perturb_seed >= 0) {
-    problem.PerturbGuess(static_cast<unsigned>(FLAGS_perturb_seed), FLAGS_perturb_q_rad,
-                         FLAGS_perturb_u_nm, FLAGS_perturb_t_fraction);
+    problem.PerturbGuess(perturbation);
   }
   std::printf("initial guess: T = %.6f s, J1 = %.6f\n", problem.duration_s(), problem.CostJ1());
   const GaitSolveResult result = problem.Solve([](const StageReport& stage) {
@@ -252,8 +222,8 @@ int Run() {
     gait.SetHeader("wr", FormatDouble(options.wr));
     gait.SetHeader("epsilon", FormatDouble(options.epsilon));
     gait.SetHeader("clearance_m", FormatDouble(options.clearance_m));
-    gait.SetHeader("dynamics_defect_nm", FormatDouble(v.dynamics_nm));
-    gait.SetHeader("periodicity_error", FormatDouble(v.periodicity));
+    gait.SetHeader("dynamics_defect_nm", FormatDouble(v.dynamics_nm()));
+    gait.SetHeader("periodicity_error", FormatDouble(v.periodicity()));
     const LowestSwingFoot lowest = FindLowestSwingFoot(model, gait);
     gait.SetHeader("min_swing_foot_height_m", FormatDouble(lowest.height_m));
     gait.SetHeader("min_swing_foot_node", std::to_string(lowest.node));

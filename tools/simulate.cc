@@ -12,7 +12,9 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <algorithm>
 #include <iostream>
+#include <optional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -83,22 +85,8 @@ DEFINE_double(rhc_endpoint_scale, -1,
 DEFINE_string(rhc_endpoint_weights, "1,1,1,1,1,0.001,0.001,0.001,0.001,0.001",
               "the diagonal of the RHC's Sf before scaling (10 numbers >= 0: q1..q5, then "
               "qd1..qd5; §4's values by default)");
-DEFINE_double(rhc_dynamics_rho, biped::RhcOptions().dynamics_rho,
-              "penalty weight of the RHC's dynamics defect (> 0)");
-DEFINE_double(rhc_bounds_rho, biped::RhcOptions().bounds_rho,
-              "penalty weight of the RHC's q and qd boxes at the horizon's end (> 0)");
-DEFINE_string(rhc_torque_bounds, "penalty",
-              "how the RHC keeps |u1| <= 50, |ui| <= 500: penalty (an augmented-Lagrangian "
-              "residual, the applied torque clamped) | ceres (Ceres parameter bounds, whose "
-              "projected steps stall after a push; see README)");
-DEFINE_double(rhc_torque_rho, biped::RhcOptions().torque_rho,
-              "penalty weight of the RHC's torque box, --rhc_torque_bounds=penalty (> 0)");
 DEFINE_int32(rhc_max_iterations, biped::RhcOptions().max_iterations,
              "Ceres iteration limit per RHC solve (>= 1); hits are counted in the summary");
-DEFINE_double(rhc_function_tolerance, biped::RhcOptions().function_tolerance,
-              "Ceres relative cost-change stop of an RHC solve (> 0)");
-DEFINE_bool(rhc_nonmonotonic_steps, biped::RhcOptions().use_nonmonotonic_steps,
-            "let an RHC solve take non-monotonic trust-region steps");
 
 namespace biped {
 namespace {
@@ -149,12 +137,6 @@ void ValidateFlags(const SimulationOptions& options) {
   if (!(FLAGS_gait_periodicity_tolerance > 0.0)) {
     tools::FlagError("gait_periodicity_tolerance", "must be > 0");
   }
-  if (!std::isfinite(FLAGS_pd_kp) || FLAGS_pd_kp < 0.0) {
-    tools::FlagError("pd_kp", "must be a finite number >= 0");
-  }
-  if (!std::isfinite(FLAGS_pd_kd) || FLAGS_pd_kd < 0.0) {
-    tools::FlagError("pd_kd", "must be a finite number >= 0");
-  }
   CheckWritable("out_csv", FLAGS_out_csv);
   CheckWritable("summary_json", FLAGS_summary_json);
 }
@@ -182,16 +164,12 @@ std::unique_ptr<Controller> MakeController(const std::string& name, const Gait& 
     gains.kp = FLAGS_pd_kp;
     gains.kd = FLAGS_pd_kd;
     gains.feedforward = FLAGS_pd_feedforward;
+    if (const std::optional<OptionError> error = gains.Validate()) {
+      tools::FlagError("pd_" + error->field, error->message);
+    }
     return std::make_unique<PdController>(gait, gains);
   }
   if (name == "rhc") {
-    // A flag's value that must be a finite number > 0.
-    auto positive = [](const char* flag, double value) {
-      if (!(value > 0) || !std::isfinite(value)) {
-        tools::FlagError(flag, "must be a finite number > 0");
-      }
-      return value;
-    };
     RhcOptions options;
     if (FLAGS_rhc_setting == "paper") {
       options = RhcOptions::PaperLiteral();
@@ -200,34 +178,22 @@ std::unique_ptr<Controller> MakeController(const std::string& name, const Gait& 
                        "unknown setting '" + FLAGS_rhc_setting + "' (valid: working, paper)");
     }
     if (!gflags::GetCommandLineFlagInfoOrDie("rhc_horizon_s").is_default) {
-      options.horizon_s = positive("rhc_horizon_s", FLAGS_rhc_horizon_s);
+      options.horizon_s = FLAGS_rhc_horizon_s;
     }
     if (!gflags::GetCommandLineFlagInfoOrDie("rhc_endpoint_scale").is_default) {
-      options.endpoint_scale = positive("rhc_endpoint_scale", FLAGS_rhc_endpoint_scale);
+      options.endpoint_scale = FLAGS_rhc_endpoint_scale;
     }
-    options.dynamics_rho = positive("rhc_dynamics_rho", FLAGS_rhc_dynamics_rho);
     std::vector<double> weights;
     std::string why;
     if (!tools::ParseFiniteList(FLAGS_rhc_endpoint_weights, 2 * kNumJoints, &weights, &why)) {
       tools::FlagError("rhc_endpoint_weights", why);
     }
-    for (int i = 0; i < 2 * kNumJoints; ++i) {
-      if (weights[i] < 0) tools::FlagError("rhc_endpoint_weights", "weights must be >= 0");
-      options.endpoint_weights[i] = weights[i];
-    }
-    options.bounds_rho = positive("rhc_bounds_rho", FLAGS_rhc_bounds_rho);
-    if (FLAGS_rhc_torque_bounds == "ceres") {
-      options.torque_bounds_as_penalty = false;
-    } else if (FLAGS_rhc_torque_bounds != "penalty") {
-      tools::FlagError("rhc_torque_bounds", "unknown setting '" + FLAGS_rhc_torque_bounds +
-                                                "' (valid: penalty, ceres)");
-    }
-    options.torque_rho = positive("rhc_torque_rho", FLAGS_rhc_torque_rho);
+    std::copy(weights.begin(), weights.end(), options.endpoint_weights.begin());
     options.max_iterations = FLAGS_rhc_max_iterations;
-    if (options.max_iterations < 1) tools::FlagError("rhc_max_iterations", "must be >= 1");
-    options.function_tolerance =
-        positive("rhc_function_tolerance", FLAGS_rhc_function_tolerance);
-    options.use_nonmonotonic_steps = FLAGS_rhc_nonmonotonic_steps;
+    if (const std::optional<OptionError> error = options.Validate()) {
+      // Every field a flag sets is the flag's name without "rhc_".
+      tools::FlagError("rhc_" + error->field, error->message);
+    }
     static const BipedModel controller_model;  // Table 1: the controller's model
     return std::make_unique<RhcController>(controller_model, gait, options);
   }

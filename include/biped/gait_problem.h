@@ -1,10 +1,12 @@
 // Offline gait optimization (the paper's §3.1, eq. 11-26) as a Ceres
-// least-squares problem.  This class is the only place where the residuals of
-// residuals/ are combined.
+// least-squares problem.  The transcription (src/gait_transcription.h) says
+// which functor of residuals/ reads which nodes; this class owns the
+// variables and the Ceres problem built from it, and runs the continuation.
 //
 // Decision variables: q(j), j = -1..N (q(-1) the ghost node that eq. 13 needs
-// at j = 0; q(N) = qf held constant, eq. 20), u(j), j = 0..N-1 (u1 = 0 held
-// constant by a SubsetManifold), and the step duration T.
+// at j = 0; q(N) = qf held constant, eq. 20, and with it q(0) = R qf, the
+// position half of eq. 21), u(j), j = 0..N-1 (u1 = 0 held constant by a
+// SubsetManifold), and the step duration T.
 //
 //   min  sum_j  w_j L(x(j), u(j))                      eq. 15-16, as residuals
 //   s.t. M(q(j)) qdd(j) + h(q(j), qd(j)) = u(j)        eq. 18  } augmented-
@@ -25,26 +27,29 @@
 #include <array>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "biped/bounds.h"
 #include "biped/gait.h"
 #include "biped/model.h"
+#include "biped/option_error.h"
 #include "ceres/ceres.h"
 
 namespace biped {
 
 // The constraint families of the continuation; each has its own penalty
-// weight rho, since their units differ (N*m, rad and rad/s, m).
+// weight rho and tolerance, since their units differ (N*m, rad/s, m, rad).
 enum ConstraintFamily { kDynamics = 0, kPeriodicity, kJointRate, kFootHeight, kJointLimit };
 constexpr int kNumFamilies = 5;
 const char* FamilyName(int family);
 
-// Every parameter of Table 2, and how the problem is solved.
+// Every parameter of Table 2, and how the problem is solved.  Validate()
+// states each field's range and why.
 struct GaitProblemOptions {
   // --- The problem (Table 2) ---
-  int num_intervals = 50;   // N; even, the clearance node is N/2
+  int num_intervals = 50;   // N; even (the clearance node is N/2)
   double vd_mps = 0.5;      // desired walking speed
   double wu = 1e-4;         // weight of sum u_i^2
   double wv = 1e2;          // weight of (v - vd)^2
@@ -56,47 +61,30 @@ struct GaitProblemOptions {
   Vec5<double> qf = PaperPreImpactPosture(BipedModel());
   double clearance_m = 0.05;       // eq. 24 at N/2
   // The swing foot's least height at the nodes of the landing half,
-  // N/2 < j < N (0 at the nodes before).  With 0 the optimum grazes the
-  // ground a few nodes before N (measured: at j = 48), which in continuous
-  // time is an impact before the step's end.
+  // N/2 < j < N (0 at the nodes before; README, "the landing clearance").
   double landing_clearance_m = 0.0;
   double min_duration_s = 0.2;     // eq. 19 (T > 0) as a box
   double max_duration_s = 3.0;
 
   // --- Continuation (method of multipliers) ---
-  // Penalty weights at stage 0, per family.  Roughly 1 / (typical size)^2
-  // of each constraint against a cost J1 of order 1: torques of tens of N*m,
-  // velocities of a few rad/s, foot heights of centimetres.
-  // Large weights from the start lock the first solve into a poor basin
-  // (measured: T runs to its lower bound), so the continuation starts soft:
-  // these converge for N = 10..100 and vd = 0.3..1.0.
+  // Penalty weights at stage 0, per family: roughly 1 / (typical size)^2 of
+  // each constraint against a J1 of order 1, soft (stiff ones lock the first
+  // solve into a poor basin: T runs to its lower bound).  The first stage
+  // also holds T at its guess.
   std::array<double, kNumFamilies> initial_rho = {3e-4, 3e-2, 3e-4, 3.0, 3e-2};
-  // Hold T at its guess during the first stage.
-  bool hold_duration_first_stage = true;
-  // true: the q box as Ceres parameter bounds (with an active set between
-  // stages) instead of augmented-Lagrangian residuals.  Slower; kept to
-  // reproduce the comparison (see residuals/joint_limit_residual.h).
-  bool q_box_as_bounds = false;
-  double rho_growth = 10.0;        // factor applied when a family stalls
-  // A family "stalls" unless its violation fell below ratio * previous; the
-  // multipliers alone converge too slowly here, so the weights grow unless a
-  // stage gained two orders of magnitude.
+  double rho_growth = 10.0;  // factor on the weight of a family that stalls
+  // A family stalls unless its violation fell below stall_ratio times the
+  // previous stage's.
   double stall_ratio = 0.01;
   double max_rho = 1e10;
   int max_stages = 25;
   double dynamics_tolerance_nm = 1e-6;    // ||M qdd + h - u||_inf
-  double periodicity_tolerance = 1e-8;    // ||x(0) - Delta(x(N))||_inf
-  double inequality_tolerance = 1e-8;     // qd box, clearance, foot height
+  double periodicity_tolerance = 1e-8;    // eq. 20-21, rad and rad/s
+  double inequality_tolerance = 1e-8;     // qd box, foot height, q box
 
   // --- Ceres ---
-  // SPARSE_SCHUR, as the design asks.  tools/bench_ipopt times every linear
-  // solver on the paper's problem (README, "Ceres against IPOPT"): the direct
-  // ones reach the same J1 in about the same iterations; SPARSE_NORMAL_CHOLESKY
-  // is 8-10 % faster at N = 50 (0.27-0.28 s against 0.31 s, median of 7 cold
-  // starts) and about 16 % at N = 100, DENSE_SCHUR 30 % slower, ITERATIVE_SCHUR
-  // stalls at the iteration limit and ends at a feasible point that is not a
-  // minimum.  The gain is one flag away (optimize_gait
-  // --linear_solver=sparse_normal_cholesky) and too small to leave the design.
+  // SPARSE_SCHUR, as the design asks (README, "Ceres against IPOPT": the
+  // other direct solvers measured within 10-30 %).
   ceres::LinearSolverType linear_solver = ceres::SPARSE_SCHUR;
   ceres::SparseLinearAlgebraLibraryType sparse_library = ceres::SUITE_SPARSE;
   ceres::PreconditionerType preconditioner = ceres::JACOBI;  // ITERATIVE_SCHUR only
@@ -104,23 +92,39 @@ struct GaitProblemOptions {
   int num_threads = 1;
   bool log_iterations = false;  // Ceres' per-iteration table on stdout
 
-  // Empty when valid, else what is wrong (naming the option).
-  std::string Validate() const;
+  // The first invalid field, or nothing.
+  std::optional<OptionError> Validate() const;
 };
 
-// Largest constraint violations of the current variables.
+// Uniform noise on an initial guess: q(j) by +-q_rad, u(j) by +-u_nm, T by a
+// factor 1 +- t_fraction.
+struct GuessPerturbation {
+  unsigned seed = 0;
+  double q_rad = 0.05;      // in [0, 1]: Table 2's box is 0.8 rad wide
+  double u_nm = 10.0;       // in [0, 500], Table 2's torque limit
+  double t_fraction = 0.1;  // in [0, 0.9]: T stays > 0
+  std::optional<OptionError> Validate() const;
+};
+
+// Least swing-foot height at interior node j, 0 < j < N: eq. 24's clearance
+// at N/2, the landing clearance after it, 0 before (docs/conventions.md).
+double MinimumFootHeight(const GaitProblemOptions& options, int j);
+
+// Largest constraint violations of the current variables, per family (in its
+// unit, >= 0), and the checks that are not residuals of the problem.
 struct ConstraintViolations {
-  double dynamics_nm = 0.0;          // max_j ||M qdd + h - u||_inf, j < N
-  double periodicity = 0.0;          // ||x(0) - Delta(x(N))||_inf (rad, rad/s)
-  double final_posture = 0.0;        // ||q(N) - qf||_inf
-  double joint_rate_radps = 0.0;     // how far any qd(j) leaves its box
-  double clearance_m = 0.0;          // max(0, 0.05 - p2v(N/2))
-  double foot_below_ground_m = 0.0;  // max_j max(0, h_min(j) - p2v(j)), j = 1..N-1
-  double q_box = 0.0;                // (Ceres bounds; 0 unless broken)
-  double u_box = 0.0;
+  std::array<double, kNumFamilies> family = {};
+  double final_posture = 0.0;  // ||q(N) - qf||_inf (eq. 20)
+  double clearance_m = 0.0;    // eq. 24 alone: max(0, 0.05 - p2v(N/2))
+  double u_box = 0.0;          // Ceres bounds: 0 unless broken
+
+  double dynamics_nm() const { return family[kDynamics]; }
+  double periodicity() const { return family[kPeriodicity]; }
+  double joint_rate_radps() const { return family[kJointRate]; }
+  double foot_height_m() const { return family[kFootHeight]; }
+  double q_box() const { return family[kJointLimit]; }
+  // The largest violation of any inequality (rad/s, m, rad, N*m).
   double Inequalities() const;
-  // The largest violation within a family.
-  double OfFamily(int family) const;
 };
 
 // Checks of the impact and contact assumptions at the solution.
@@ -136,7 +140,6 @@ struct PhysicalValidity {
 
 struct StageReport {
   int stage = 0;
-  int held_at_bounds = 0;  // joint angles the active set holds on a bound
   std::array<double, kNumFamilies> rho = {};
   ceres::Solver::Summary summary;
   ConstraintViolations violations;
@@ -160,8 +163,11 @@ struct GaitSolveResult {
   double wall_time_s = 0.0;
 };
 
+struct GaitVariable;  // src/gait_transcription.h
+
 class GaitProblem {
  public:
+  // The options must be valid (Validate(); CHECK).
   GaitProblem(const BipedModel& model, const GaitProblemOptions& options);
   ~GaitProblem();
   GaitProblem(const GaitProblem&) = delete;
@@ -170,9 +176,9 @@ class GaitProblem {
   // The initial guess the paper's problem starts from: q(j) interpolated
   // linearly from R qf to qf, T = step length / vd, u = 0.
   void InitializeByInterpolation();
-  // Adds uniform noise to the current guess (q by +-q_rad, u by +-u_nm, T by a
-  // factor 1 +- t_fraction), projected into the bounds.
-  void PerturbGuess(unsigned seed, double q_rad, double u_nm, double t_fraction);
+  // Adds uniform noise to the current guess, projected into the bounds.  The
+  // perturbation must be valid (CHECK).
+  void PerturbGuess(const GuessPerturbation& perturbation);
 
   GaitSolveResult Solve(const std::function<void(const StageReport&)>& on_stage = {});
 
@@ -188,21 +194,18 @@ class GaitProblem {
   // problem (eq. 20-21): the new ones must equal them (CHECK).  The penalty
   // weights and multipliers are left as they are.
   void SetVariables(const GaitVariables& variables);
-  // Least swing-foot height at interior node j, 0 < j < N: eq. 24's clearance
-  // at N/2, the landing clearance after it, 0 before (docs/conventions.md).
-  double MinimumFootHeight(int j) const;
   // The gait file's contents (docs/conventions.md) of the current variables.
   Gait ToGait() const;
 
   const GaitProblemOptions& options() const { return options_; }
-  // The Ceres problem, for tools that time other solver settings.
-  ceres::Problem& problem() { return *problem_; }
   ceres::Solver::Options SolverOptions() const;
 
  private:
-  struct Blocks;  // residual functors and their penalties
+  struct Blocks;  // the transcription and the penalties of its blocks
 
   void Build();
+  // The parameter blocks of the transcription's variables (gait_transcription.h).
+  std::vector<double*> Pointers(const std::vector<GaitVariable>& variables) const;
   double* Q(int j) { return q_[j + 1].data(); }  // j = -1..N
   const double* Q(int j) const { return q_[j + 1].data(); }
   double* U(int j) { return u_[j].data(); }
@@ -212,11 +215,6 @@ class GaitProblem {
   // the weights of the families that stalled.
   void UpdatePenalties(const ConstraintViolations& now, const ConstraintViolations& before);
   void SetRho(const std::array<double, kNumFamilies>& rho);
-  // The active set: joint angles on a bound whose gradient points out of the
-  // box are held there (SubsetManifold) for the next stage; held ones whose
-  // gradient points inside are released.  Returns how many are held.
-  int UpdateActiveSet();
-  void ApplyManifold(int j);
 
   const BipedModel& model_;
   GaitProblemOptions options_;
@@ -226,9 +224,6 @@ class GaitProblem {
   std::array<double, kNumFamilies> rho_ = {};
   std::unique_ptr<Blocks> blocks_;
   std::unique_ptr<ceres::Manifold> torque_manifold_;
-  // Bit i of held_[j] holds q_i(j) on its bound; one SubsetManifold per mask.
-  std::vector<unsigned> held_;
-  std::array<std::unique_ptr<ceres::Manifold>, 1u << kNumJoints> hold_manifolds_;
   std::unique_ptr<ceres::Problem> problem_;
 };
 

@@ -35,7 +35,6 @@ class GaitReference {
   GaitState StateAt(double t) const;
   // True if p_hip,x grows along the whole gait (NearestTime's assumption).
   bool monotonic() const { return monotonic_; }
-  const Gait& gait() const { return gait_; }
 
  private:
   Gait gait_;

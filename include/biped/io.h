@@ -13,6 +13,8 @@ namespace biped {
 
 // %.17g: enough digits for any double to round-trip exactly.
 std::string FormatDouble(double value);
+// %.6g: a number in a message for people.
+std::string FormatShort(double value);
 
 // Writes `contents` to `path` through a temporary file in the same folder and
 // a rename, so that `path` either keeps its old contents or gets all of the

@@ -1,28 +1,25 @@
 // The gait problem of GaitProblem (the paper's §3.1, eq. 11-26) as a
 // constrained NLP for IPOPT, to compare the two solvers on the same problem
-// (tools/bench_ipopt).  Built only when IPOPT is found (library biped_ipopt).
+// (tools/bench/bench_ipopt).  Built only when IPOPT is found (library biped_ipopt).
 //
-// Same transcription, same variables, same functors:
+// The same transcription (src/gait_transcription.h), the same variables and
+// functors:
 //
 //   x = (q(-1), ..., q(N), u(0), ..., u(N-1), T),   n = 10 N + 11
 //
-//   min  J1 = sum_j  r_j^T r_j            eq. 15-16: the TorqueCost, SpeedCost
-//                                         and FrictionCost residuals of node j
-//   s.t. M qdd(j) + h - u(j) = 0          eq. 18, j = 0..N-1 (DynamicsResidual)
-//        qd(0) - Delta_qd(x(N)) = 0       eq. 21, velocity half (PeriodicityResidual)
-//        qd_min <= qd(j) <= qd_max        eq. 22, j = 0..N (JointRateBoundResidual)
-//        h_min(j) - p2v(j) <= 0           eq. 24 and docs/conventions.md, j = 1..N-1
-//        q_min <= q(j) <= q_max           eq. 22, j = 1..N-1: variable bounds
-//        u_min <= u(j) <= u_max           eq. 23: variable bounds (u1 = 0 fixed)
-//        T_min <= T <= T_max              eq. 19: variable bounds
-//        q(0) = R qf, q(N) = qf           eq. 20-21: fixed variables
+//   min  J1 = sum over the cost blocks of r^T r       eq. 15-16
+//   s.t. lower <= v(x) <= upper for each constraint    eq. 18, 21, 22, 24:
+//        block's values, one row per value, scaled     one row each
+//        by the block family's tolerance
+//        q_min <= q(j) <= q_max                        eq. 22: variable bounds
+//        u_min <= u(j) <= u_max, T_min <= T <= T_max   eq. 19, 23: variable bounds
+//        q(0) = R qf, q(N) = qf                        eq. 20-21: fixed variables
 //
-// Every constraint row is the functor's templated Constraint(); its Jacobian
-// comes from the same code through ceres::Jet.  The position half of eq. 21,
-// q(0) - R q(N), is dropped: both nodes are fixed (IPOPT takes them out as
-// parameters), so the five rows are identically zero with a zero Jacobian,
-// which would make the constraint Jacobian rank-deficient for nothing.
-// GaitProblem::Violations() still measures them at IPOPT's solution.
+// Every row's Jacobian comes from the functor's autodiff.  The rows that read
+// only the fixed q(0), q(N) (eq. 21's position half) are dropped: IPOPT takes
+// fixed variables out as parameters, so those rows would be identically zero
+// with a zero Jacobian, rank-deficient for nothing; GaitProblem::Violations()
+// still measures them at IPOPT's solution.
 #ifndef BIPED_IPOPT_GAIT_NLP_H_
 #define BIPED_IPOPT_GAIT_NLP_H_
 

@@ -20,11 +20,13 @@
 #ifndef BIPED_PD_CONTROLLER_H_
 #define BIPED_PD_CONTROLLER_H_
 
+#include <optional>
 #include <string>
 
 #include "biped/bounds.h"
 #include "biped/controller.h"
 #include "biped/gait.h"
+#include "biped/option_error.h"
 
 namespace biped {
 
@@ -35,11 +37,14 @@ struct PdGains {
   double kd = 10.0;
   // Adds the gait's torque u*(s) to the PD law (see the file comment).
   bool feedforward = true;
+
+  // The first invalid field, or nothing: the gains are finite and >= 0.
+  std::optional<OptionError> Validate() const;
 };
 
 class PdController : public Controller {
  public:
-  // `gait` must outlive the controller.
+  // `gait` must outlive the controller; the gains must be valid (CHECK).
   PdController(const Gait& gait, const PdGains& gains,
                const TorqueBounds& limits = TorqueBounds::Control());
 

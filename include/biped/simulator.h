@@ -44,6 +44,7 @@
 
 #include "biped/controller.h"
 #include "biped/model.h"
+#include "biped/option_error.h"
 
 namespace biped {
 
@@ -115,12 +116,6 @@ struct SimulationOptions {
 // The largest integration step ValidateOptions accepts.
 constexpr double kMaxIntegrationStep_s = 1e-3;
 
-// An invalid option: `field` is the option's name (the tool's flag has the
-// same name).
-struct OptionError {
-  std::string field;
-  std::string message;
-};
 std::optional<OptionError> ValidateOptions(const SimulationOptions& options);
 
 struct RobotState {

@@ -9,6 +9,7 @@
 // Ceres times summed over the continuation stages of one solve).
 #include <algorithm>
 #include <chrono>
+#include <optional>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -24,7 +25,6 @@ DEFINE_string(linear_solver, "sparse_schur",
               "iterative_schur, dense_qr");
 DEFINE_string(sparse_library, "suite_sparse",
               "sparse backend: suite_sparse, cx_sparse, eigen_sparse");
-DEFINE_bool(q_box_as_bounds, false, "the q box as Ceres bounds (see optimize_gait)");
 
 namespace biped {
 namespace {
@@ -33,7 +33,6 @@ int Run() {
   if (FLAGS_repetitions < 1) tools::FlagError("repetitions", "must be >= 1");
   GaitProblemOptions options;
   options.num_intervals = FLAGS_N;
-  options.q_box_as_bounds = FLAGS_q_box_as_bounds;
   if (!ceres::StringToLinearSolverType(FLAGS_linear_solver, &options.linear_solver)) {
     tools::FlagError("linear_solver", "unknown solver '" + FLAGS_linear_solver + "'");
   }
@@ -41,8 +40,9 @@ int Run() {
                                                      &options.sparse_library)) {
     tools::FlagError("sparse_library", "unknown library '" + FLAGS_sparse_library + "'");
   }
-  const std::string invalid = options.Validate();
-  if (!invalid.empty()) tools::InputError(invalid);
+  if (const std::optional<OptionError> error = options.Validate()) {
+    tools::FlagError(error->field == "num_intervals" ? "N" : error->field, error->message);
+  }
 
   const BipedModel model;
   std::vector<double> wall, preprocess, jacobian, residual, linear, iterations, stages, cost;

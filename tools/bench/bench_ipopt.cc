@@ -274,9 +274,8 @@ void PrintTable(const std::vector<Row>& rows) {
                 r.solver.c_str(), tools::Median(r.wall_s),
                 *std::min_element(r.wall_s.begin(), r.wall_s.end()),
                 *std::max_element(r.wall_s.begin(), r.wall_s.end()), Iterations(r).c_str(),
-                r.j1, v.dynamics_nm, std::max(v.periodicity, v.final_posture),
-                v.joint_rate_radps, std::max(v.clearance_m, v.foot_below_ground_m),
-                std::max(v.q_box, v.u_box), std::abs(r.j1 - reference) / reference,
+                r.j1, v.dynamics_nm(), std::max(v.periodicity(), v.final_posture),
+                v.joint_rate_radps(), v.foot_height_m(), std::max(v.q_box(), v.u_box), std::abs(r.j1 - reference) / reference,
                 r.ok ? "yes" : "NO");
   }
   std::printf("\nJ1_ref: the first row's J1.  Violations by GaitProblem::Violations(); "
@@ -306,8 +305,9 @@ void ValidateFlags() {
   if (test != "none" && test != "first-order" && test != "second-order") {
     tools::FlagError("ipopt_derivative_test", "must be none, first-order or second-order");
   }
-  const std::string invalid = ProblemOptions().Validate();
-  if (!invalid.empty()) tools::InputError(invalid);
+  if (const std::optional<OptionError> error = ProblemOptions().Validate()) {
+    tools::FlagError(error->field == "num_intervals" ? "N" : error->field, error->message);
+  }
 }
 
 std::vector<std::pair<IpoptHessian, std::string>> IpoptRowsFromFlag() {

@@ -1,0 +1,155 @@
+#include "gait_transcription.h"
+
+#include <utility>
+
+#include "glog/logging.h"
+#include "residuals/box_constraint.h"
+#include "residuals/discretization.h"
+#include "residuals/dynamics_constraint.h"
+#include "residuals/friction_cost.h"
+#include "residuals/joint_rate_constraint.h"
+#include "residuals/periodicity_constraint.h"
+#include "residuals/speed_cost.h"
+#include "residuals/swing_foot_height_constraint.h"
+#include "residuals/torque_cost.h"
+
+namespace biped {
+namespace {
+
+// A block of constraint functor C at the given variables.
+template <typename C>
+ConstraintBlock MakeBlock(ConstraintFamily family, int node, const C& functor,
+                          std::vector<GaitVariable> variables) {
+  ConstraintBlock block;
+  block.family = family;
+  block.kind = C::kKind;
+  block.node = node;
+  block.variables = std::move(variables);
+  block.lower.assign(functor.lower().begin(), functor.lower().end());
+  block.upper.assign(functor.upper().begin(), functor.upper().end());
+  block.values.reset(CreateAutoDiff(new C(functor)));
+  block.penalized = [functor](const Penalty* penalty) {
+    return Penalized<C>::Create(functor, penalty);
+  };
+  return block;
+}
+
+// eq. 15-16 at j = 0..N-1: the torque, speed and friction terms of node j,
+// each weighted by w_j(T) = eps^(j T / N) (T / N) / (1 - eps^T).
+void MakeCosts(const BipedModel& model, const GaitProblemOptions& o, GaitTranscription* t) {
+  const int n = o.num_intervals;
+  for (int j = 0; j < n; ++j) {
+    const NodeWeight w(j, n, o.epsilon, NodeWeight::Horizon::kInfinite);
+    t->costs.push_back({{UVar(j), TVar()},
+                        std::shared_ptr<ceres::CostFunction>(TorqueCost::Create(w, o.wu))});
+    t->costs.push_back(
+        {{QVar(j - 1), QVar(j), QVar(j + 1), TVar()},
+         std::shared_ptr<ceres::CostFunction>(SpeedCost::Create(&model, n, w, o.wv, o.vd_mps))});
+    t->costs.push_back(
+        {{QVar(j - 1), QVar(j), QVar(j + 1), TVar()},
+         std::shared_ptr<ceres::CostFunction>(FrictionCost::Create(&model, n, w, o.wr))});
+  }
+}
+
+// The q box (eq. 22) at the free nodes 1..N-1 (q(-1) is a ghost, not a
+// state; q(0) and q(N) are constants inside the box).
+void MakeJointLimits(const GaitProblemOptions& o, GaitTranscription* t) {
+  const BoxConstraint box(o.state_bounds.q_min, o.state_bounds.q_max);
+  for (int j = 1; j < o.num_intervals; ++j) {
+    ConstraintBlock block = MakeBlock(kJointLimit, j, box, {QVar(j)});
+    block.bounds_a_variable = true;
+    t->constraints.push_back(std::move(block));
+  }
+}
+
+// eq. 18 at j = 0..N-1 on the stencil q(j-1), q(j), q(j+1).
+void MakeDynamics(const BipedModel& model, const GaitProblemOptions& o, GaitTranscription* t) {
+  const int n = o.num_intervals;
+  const DynamicsConstraint dynamics(&model, n);
+  for (int j = 0; j < n; ++j) {
+    ConstraintBlock block =
+        MakeBlock(kDynamics, j, dynamics, {QVar(j - 1), QVar(j), QVar(j + 1), UVar(j), TVar()});
+    block.affine_parameters = {3};  // ... - u(j)
+    t->constraints.push_back(std::move(block));
+  }
+}
+
+// eq. 21: qd(0) from the ghost node, qd(N) the backward difference
+// (PeriodicityConstraint); its position half, q(0) - R q(N), reads only the
+// constants.
+void MakePeriodicity(const BipedModel& model, const GaitProblemOptions& o,
+                     GaitTranscription* t) {
+  const int n = o.num_intervals;
+  ConstraintBlock block = MakeBlock(
+      kPeriodicity, 0, PeriodicityConstraint(&model, n),
+      {QVar(-1), QVar(0), QVar(1), QVar(n - 2), QVar(n - 1), QVar(n), TVar()});
+  block.leading_constant_values = kNumJoints;
+  t->constraints.push_back(std::move(block));
+}
+
+// The qd box (eq. 22) at every node: eq. 13 inside, the backward difference
+// at N.
+void MakeJointRates(const GaitProblemOptions& o, GaitTranscription* t) {
+  const int n = o.num_intervals;
+  const StateBounds& sb = o.state_bounds;
+  const JointRateConstraint central(n, JointRateConstraint::Stencil::kCentral, sb.qd_min,
+                                    sb.qd_max);
+  const JointRateConstraint backward(n, JointRateConstraint::Stencil::kBackward, sb.qd_min,
+                                     sb.qd_max);
+  for (int j = 0; j < n; ++j) {
+    t->constraints.push_back(
+        MakeBlock(kJointRate, j, central, {QVar(j - 1), QVar(j), QVar(j + 1), TVar()}));
+  }
+  t->constraints.push_back(
+      MakeBlock(kJointRate, n, backward, {QVar(n - 2), QVar(n - 1), QVar(n), TVar()}));
+}
+
+// Eq. 24 at N/2 and the swing foot above the ground (and the landing
+// clearance) at the other interior nodes.
+void MakeFootHeights(const BipedModel& model, const GaitProblemOptions& o,
+                     GaitTranscription* t) {
+  for (int j = 1; j < o.num_intervals; ++j) {
+    t->constraints.push_back(MakeBlock(
+        kFootHeight, j, SwingFootHeightConstraint(&model, MinimumFootHeight(o, j)), {QVar(j)}));
+  }
+}
+
+// The torque box (eq. 23) on u(0..N-1) and T_min <= T <= T_max (eq. 19).
+void MakeVariableBounds(const GaitProblemOptions& o, GaitTranscription* t) {
+  const TorqueBounds& tb = o.torque_bounds;
+  for (int j = 0; j < o.num_intervals; ++j) {
+    t->bounds.push_back({UVar(j), {tb.u_min.data(), tb.u_min.data() + kNumJoints},
+                         {tb.u_max.data(), tb.u_max.data() + kNumJoints}});
+  }
+  t->bounds.push_back({TVar(), {o.min_duration_s}, {o.max_duration_s}});
+}
+
+}  // namespace
+
+GaitTranscription TranscribeGaitProblem(const BipedModel& model,
+                                        const GaitProblemOptions& options) {
+  GaitTranscription t;
+  MakeJointLimits(options, &t);
+  t.constraints_before_costs = static_cast<int>(t.constraints.size());
+  MakeCosts(model, options, &t);
+  MakeDynamics(model, options, &t);
+  MakePeriodicity(model, options, &t);
+  MakeJointRates(options, &t);
+  MakeFootHeights(model, options, &t);
+  MakeVariableBounds(options, &t);
+  return t;
+}
+
+double FamilyTolerance(const GaitProblemOptions& o, ConstraintFamily family) {
+  switch (family) {
+    case kDynamics: return o.dynamics_tolerance_nm;
+    case kPeriodicity: return o.periodicity_tolerance;
+    case kJointRate:
+    case kFootHeight:
+    case kJointLimit: return o.inequality_tolerance;
+  }
+  LOG(FATAL) << "unknown constraint family " << family;
+  return 0.0;
+}
+
+}  // namespace biped
