@@ -3,18 +3,27 @@
 randomly perturbed initial guesses, and says whether they reach the same
 local minimum (J1 within 1e-4 relative).
 
-  tools/gait_perturbation_study.py [--seeds=5] [--optimize_gait=build/tools/optimize_gait]
+  /usr/bin/python3 tools/experiments/gait_perturbation_study.py [--seeds=5] \\
+      [--optimize_gait=build/tools/optimize_gait]
+
+The gait problem is biped_experiments.protocol.PAPER_GAIT_FLAGS.  A bad flag:
+one line naming it, exit 2.
 """
-import argparse
+import os
 import re
 import subprocess
 import sys
+
+from biped_experiments import cli, protocol
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 SAME_MINIMUM_RELATIVE = 1e-4
 
 
 def solve(binary, extra):
-    out = subprocess.run([binary, "--flagfile=data/paper_gait.flags"] + extra,
+    flagfile = os.path.join(ROOT, protocol.PAPER_GAIT_FLAGS)
+    out = subprocess.run([binary, f"--flagfile={flagfile}"] + extra,
                          capture_output=True, text=True)
     if out.returncode not in (0, 1):
         sys.exit(f"{binary} {' '.join(extra)}: exit {out.returncode}: {out.stderr.strip()}")
@@ -25,15 +34,14 @@ def solve(binary, extra):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = cli.FlagParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=5)
     parser.add_argument("--optimize_gait", default="build/tools/optimize_gait")
     parser.add_argument("--perturb_q_rad", type=float, default=0.05)
     parser.add_argument("--perturb_u_nm", type=float, default=10.0)
     parser.add_argument("--perturb_t_fraction", type=float, default=0.1)
     args = parser.parse_args()
-    if args.seeds < 1:
-        sys.exit("--seeds must be >= 1")
+    cli.at_least_one("seeds", args.seeds)
     runs = [("interpolation", solve(args.optimize_gait, []))]
     for seed in range(args.seeds):
         runs.append((f"seed {seed}", solve(args.optimize_gait, [

@@ -1,30 +1,16 @@
-"""Shared helpers of the plotting and report scripts: readers for the
-project's CSV and JSON files, atomic writes, and the stick-figure kinematics
-of the 5-link biped.
+"""Plotting helpers of the figure scripts: the biped drawn as a stick figure,
+time-series sampling, atomic figure writes.
 
-The kinematics mirror include/biped/model.h (docs/conventions.md): q are relative
-joint angles, theta_k = q1 + ... + qk from the upward vertical, positive
-clockwise; the stance leg and torso point up the chain, the swing leg down.
-tests/report_test.py checks them against inspect_model.
+The readers, the kinematics and the protocol they share with the
+non-plotting scripts live in tools/experiments/biped_experiments; importing
+this module puts tools/experiments on sys.path for them.
 """
-import csv
-import json
-import math
 import os
 import sys
 
-# Table 1 link lengths (m).
-CALF_M = 0.38
-THIGH_M = 0.39
-TORSO_M = 0.80
-
-JOINTS = range(1, 6)
-# The simulation time series' columns the figures read (docs/conventions.md and
-# include/biped/simulation_output.h).
-SIMULATION_COLUMNS = (["t", "stance"] + [f"{s}{i}" for s in ("q", "qd", "u") for i in JOINTS]
-                      + ["hip_x", "hip_x_rel", "hip_vx", "xcop", "fx_ext", "pitch",
-                         "pitch_rate", "stance_foot_x", "f1v"])
-GAIT_COLUMNS = ["t"] + [f"{s}{i}" for s in ("q", "qd", "qdd", "u") for i in JOINTS]
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                                "experiments"))
+from biped_experiments.kinematics import joint_positions  # noqa: E402
 
 LEFT_LEG_COLOR = (0.1, 0.25, 0.75)
 RIGHT_LEG_COLOR = (0.8, 0.2, 0.1)
@@ -32,80 +18,6 @@ TORSO_COLOR = (0.15, 0.15, 0.15)
 # Rows of a time series at t = k * period are found within this tolerance (s);
 # the simulator computes its grid as k times the control period.
 GRID_TIME_TOLERANCE_S = 1e-9
-
-
-class InputError(Exception):
-    """A missing or malformed input file; the message names it."""
-
-
-def read_table(path, required):
-    """Reads a CSV with '# key=value' header lines.  Returns (header dict,
-    dict column -> list).  Numeric columns become floats."""
-    header = {}
-    try:
-        with open(path, newline="") as f:
-            lines = f.read().splitlines()
-    except OSError as e:
-        raise InputError(f"{path}: cannot read: {e.strerror}")
-    body = []
-    first_data_line = 0
-    for number, line in enumerate(lines, start=1):
-        if line.startswith("#"):
-            key, _, value = line.lstrip("# ").partition("=")
-            header[key.strip()] = value.strip()
-        elif line.strip():
-            if not body:
-                first_data_line = number
-            body.append(line)
-    if not body:
-        raise InputError(f"{path}: no column header row")
-    rows = list(csv.reader(body))
-    names = rows[0]
-    for name in required:
-        if name not in names:
-            raise InputError(f"{path}:{first_data_line}: missing column '{name}'")
-    columns = {name: [] for name in names}
-    for offset, row in enumerate(rows[1:], start=1):
-        number = first_data_line + offset
-        if len(row) != len(names):
-            raise InputError(f"{path}:{number}: expected {len(names)} fields, got {len(row)}")
-        for name, value in zip(names, row):
-            if name == "stance":
-                columns[name].append(value)
-                continue
-            try:
-                columns[name].append(float(value))
-            except ValueError:
-                raise InputError(f"{path}:{number}: column '{name}': '{value}' is not a number")
-    if len(rows) < 2:
-        raise InputError(f"{path}: no data rows")
-    return header, columns
-
-
-def joint_positions(q, origin=(0.0, 0.0)):
-    """World positions of ankle, knee, hip, torso top, swing knee, swing foot
-    for relative angles q (5) with the stance ankle at origin."""
-    theta = []
-    total = 0.0
-    for angle in q:
-        total += angle
-        theta.append(total)
-    def unit(a):
-        return (math.sin(a), math.cos(a))
-    ax, ay = origin
-    e = [unit(a) for a in theta]
-    knee = (ax + CALF_M * e[0][0], ay + CALF_M * e[0][1])
-    hip = (knee[0] + THIGH_M * e[1][0], knee[1] + THIGH_M * e[1][1])
-    top = (hip[0] + TORSO_M * e[2][0], hip[1] + TORSO_M * e[2][1])
-    swing_knee = (hip[0] - THIGH_M * e[3][0], hip[1] - THIGH_M * e[3][1])
-    foot = (swing_knee[0] - CALF_M * e[4][0], swing_knee[1] - CALF_M * e[4][1])
-    return {"ankle": (ax, ay), "knee": knee, "hip": hip, "top": top,
-            "swing_knee": swing_knee, "swing_foot": foot}
-
-
-def relative_from_absolute(theta):
-    """q from absolute link angles: q1 = theta1, qk = theta_k - theta_(k-1)."""
-    return [theta[0]] + [theta[k] - theta[k - 1] for k in range(1, len(theta))]
 
 
 def draw_robot(ax, q, origin, left_leg_in_stance, alpha=1.0, lw=1.0):
@@ -168,33 +80,6 @@ def interpolate(ts, values, t):
     return values[lo] + s * (values[hi] - values[lo])
 
 
-def read_json(path):
-    """Reads one JSON document; a missing or malformed file is an InputError
-    that names it."""
-    try:
-        with open(path) as f:
-            text = f.read()
-    except OSError as e:
-        raise InputError(f"{path}: cannot read: {e.strerror}")
-    try:
-        return json.loads(text)
-    except ValueError as e:
-        raise InputError(f"{path}: not valid JSON: {e}")
-
-
-def write_text_atomically(path, text):
-    """Writes text to path through a temporary file in the same folder and a
-    rename, so that a reader never sees a half-written file."""
-    tmp = f"{path}.tmp.{os.getpid()}"
-    try:
-        with open(tmp, "w") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-
-
 def save_figure_atomically(fig, path, dpi):
     """Saves a matplotlib figure (format from path's extension) atomically."""
     root, extension = os.path.splitext(path)
@@ -205,15 +90,3 @@ def save_figure_atomically(fig, path, dpi):
     finally:
         if os.path.exists(tmp):
             os.remove(tmp)
-
-
-def length_text(m):
-    """A small length for a reader: in m with an exponent below 0.1 mm, else
-    in mm."""
-    return f"{m:.1e} m" if abs(m) < 1e-4 else f"{1000 * m:.3g} mm"
-
-
-def fail(error):
-    """Prints an InputError on one line and exits 2 (the project's usage code)."""
-    print(f"{sys.argv[0].split('/')[-1]}: {error}", file=sys.stderr)
-    sys.exit(2)

@@ -2,18 +2,19 @@
 """Draws every figure of the reproduction report from the tools' output
 (report/results.json, the runs' CSVs and the regenerated gaits), each its own
 file, and writes a manifest (figures.json: file, caption) that
-tools/make_report.py links.
+tools/experiments/make_report.py links.  Titles and captions name what each
+run recorded (its disturbance, its flags), not typed values.
 
-  /usr/bin/python3 tools/plot_report.py --results=report/results.json \\
-      --runs_dir=build/reproduction/runs --out_dir=report/figures
+  /usr/bin/python3 tools/plotting/plot_report.py --results=report/results.json \\
+      --runs_dir=build/reproduction/runs --out_dir=report/figures [--jobs=N]
 
 Figures (the paper's numbers): Fig. 3 for the literal and the landing-clearance
 gait; for E1, E2, E3 (RHC, pinned foot) the stick diagram every 50 ms with the
 left thigh's phase portrait (Figs. 4, 6, 8) and the hip position relative to
 the stance ankle, the hip velocity and xcop versus time (Figs. 5, 7); the RHC's
 and the PD's torques at 17 N*s; an animated GIF of E1.  Falls are marked.
+A bad flag or input: one line naming it, exit 2.
 """
-import argparse
 import concurrent.futures
 import json
 import math
@@ -22,8 +23,10 @@ import sys
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import biped_plot  # noqa: E402
+import biped_plot  # noqa: E402  (puts tools/experiments on sys.path)
 import plot_gait  # noqa: E402
+from biped_experiments import cli, files, labels, protocol  # noqa: E402
+from biped_experiments.results import Node  # noqa: E402
 
 import matplotlib  # noqa: E402
 matplotlib.use("Agg")
@@ -31,7 +34,7 @@ import matplotlib.animation as animation  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 
-FRAME_S = 0.05            # the paper's stick diagrams: a posture every 50 ms
+FRAME_S = plot_gait.FRAME_S  # the paper's stick diagrams: a posture every 50 ms
 XCOP_REGION_M = 0.1       # §4.1: xcop stays inside [-0.1, 0.1]
 XCOP_AXIS_LIMIT_M = 0.5   # xcop axes are clipped here (f1v -> 0 sends xcop far)
 DPI = 110
@@ -41,40 +44,43 @@ GIF_HOLD_FRAMES = 10         # frames the last posture is held at the end
 PUSH_COLOR = "red"
 FALL_COLOR = "black"
 
-# The figures: (file, kind, run names, paper figure, title).
+
+def paper_run(case):
+    """The paper's RHC with the paper's pinned foot."""
+    return protocol.run_name(protocol.PAPER_RHC, case, "pinned")
+
+
+COMPARISON_CASE = protocol.case_name("impulse_ns", protocol.PD_COMPARISON_PUSH_NS)
+# The figures: (file, kind, gait labels or run names, paper figure, title).  A
+# run figure's title is completed from its runs (run_title).
 FIGURE_SPECS = [
     ("fig3_gait_literal.png", "gait", ["literal"], "Fig. 3",
      "The paper's literal optimal gait"),
     ("fig3_gait_landing5mm.png", "gait", ["landing"], "Fig. 3",
      "The landing-clearance gait (the closed-loop experiments' reference)"),
-    ("e1_stick_phase.png", "stick_phase", ["rhc_E1_pinned"], "Fig. 4",
-     "E1: RHC, 40 N·s push, perfect model"),
-    ("e1_hip_xcop.png", "hip_xcop", ["rhc_E1_pinned"], "Fig. 5",
-     "E1: RHC, 40 N·s push, perfect model"),
-    ("e2_stick_phase.png", "stick_phase", ["rhc_E2_pinned"], "Fig. 6",
-     "E2: RHC, 40 N·s push, torso mass and inertia x1.5"),
-    ("e2_hip_xcop.png", "hip_xcop", ["rhc_E2_pinned"], "Fig. 7",
-     "E2: RHC, 40 N·s push, torso mass and inertia x1.5"),
-    ("e3_stick_phase.png", "stick_phase", ["rhc_E3_pinned"], "Fig. 8",
-     "E3: RHC, start at rest (q = 0, q̇ = 0)"),
-    ("e3_hip_xcop.png", "hip_xcop", ["rhc_E3_pinned"], "(none)",
-     "E3: RHC, start at rest (q = 0, q̇ = 0)"),
-    ("e4_torques_17ns.png", "torques", ["rhc_impulse17_pinned", "pd_impulse17_pinned"],
-     "§4.4", "E4: RHC and PD torques, 17 N·s push"),
-    ("e1_animation.gif", "animation", ["rhc_E1_pinned"], "Fig. 4",
-     "E1 animated: RHC, 40 N·s push, perfect model"),
+    ("e1_stick_phase.png", "stick_phase", [paper_run("E1")], "Fig. 4", "E1"),
+    ("e1_hip_xcop.png", "hip_xcop", [paper_run("E1")], "Fig. 5", "E1"),
+    ("e2_stick_phase.png", "stick_phase", [paper_run("E2")], "Fig. 6", "E2"),
+    ("e2_hip_xcop.png", "hip_xcop", [paper_run("E2")], "Fig. 7", "E2"),
+    ("e3_stick_phase.png", "stick_phase", [paper_run("E3")], "Fig. 8", "E3"),
+    ("e3_hip_xcop.png", "hip_xcop", [paper_run("E3")], "(none)", "E3"),
+    ("e4_torques_17ns.png", "torques",
+     [paper_run(COMPARISON_CASE), protocol.run_name(protocol.PAPER_PD, COMPARISON_CASE, "pinned")],
+     "§4.4", "E4: torques"),
+    ("e1_animation.gif", "animation", [paper_run("E1")], "Fig. 4", "E1 animated"),
 ]
 
 
 class Run:
     """One simulation: its results.json entry and its time series."""
 
-    def __init__(self, name, entry, runs_dir):
+    def __init__(self, name, entry, runs_dir, results_path):
         self.name = name
         self.summary = entry["summary"]
+        self.node = Node(self.summary, results_path, f"runs.{name}.summary")
         self.flags = entry["flags"]
-        _, self.col = biped_plot.read_table(os.path.join(runs_dir, name + ".csv"),
-                                            biped_plot.SIMULATION_COLUMNS)
+        _, self.col = files.read_table(os.path.join(runs_dir, name + ".csv"),
+                                       files.SIMULATION_COLUMNS)
 
     @property
     def push(self):
@@ -94,6 +100,15 @@ class Run:
         return " ".join(f"--{k}={v}" for k, v in self.flags.items())
 
 
+def run_title(prefix, runs):
+    """'E1: RHC, 40 N·s push at 2.21 s, pinned foot': the controllers and
+    what the first run faced, as they recorded it."""
+    first = runs[0].node
+    controllers = " and ".join(r.summary["controller"].upper() for r in runs)
+    return (f"{prefix}: {controllers}, {labels.disturbance_text(first)}, "
+            f"{labels.contact_text(first['options'])}")
+
+
 def mark_time_events(ax, run, label=True):
     """Red line at the push (the paper's), dashed black line at a fall."""
     if run.push:
@@ -107,12 +122,12 @@ def draw_world_sticks(ax, run):
     col = run.col
     rows = biped_plot.rows_at_period(col["t"], FRAME_S)
     for r in rows:
-        q = [col[f"q{i}"][r] for i in biped_plot.JOINTS]
+        q = [col[f"q{i}"][r] for i in files.JOINTS]
         biped_plot.draw_robot(ax, q, (col["stance_foot_x"][r], 0.0), col["stance"][r] == "L",
                               alpha=0.55, lw=0.8)
     last = len(col["t"]) - 1
     if run.summary["fell"]:
-        q = [col[f"q{i}"][last] for i in biped_plot.JOINTS]
+        q = [col[f"q{i}"][last] for i in files.JOINTS]
         p = biped_plot.draw_robot(ax, q, (col["stance_foot_x"][last], 0.0),
                                   col["stance"][last] == "L", lw=2.5)
         ax.annotate(run.fall_text(), p["top"], xytext=(10, 10), textcoords="offset points",
@@ -120,7 +135,7 @@ def draw_world_sticks(ax, run):
     if run.push:
         r = next(i for i, t in enumerate(col["t"]) if t >= run.push[0])
         hip = (col["hip_x"][r], biped_plot.joint_positions(
-            [col[f"q{i}"][r] for i in biped_plot.JOINTS])["hip"][1])
+            [col[f"q{i}"][r] for i in files.JOINTS])["hip"][1])
         ax.annotate("push", hip, xytext=(hip[0] - 0.35, hip[1]), color=PUSH_COLOR,
                     arrowprops=dict(arrowstyle="->", color=PUSH_COLOR, lw=1.5), va="center")
     ax.axhline(0.0, color="0.4", lw=0.8)
@@ -132,7 +147,7 @@ def draw_world_sticks(ax, run):
 def gait_pitch_cycle(gait_path):
     """The left thigh's pitch over one left-stance and one left-swing step of
     the gait (eq. 33): (pitch list, rate list)."""
-    _, g = biped_plot.read_table(gait_path, biped_plot.GAIT_COLUMNS)
+    _, g = files.read_gait(gait_path)
     n = len(g["t"])
     stance = [(g["q1"][j] + g["q2"][j], g["qd1"][j] + g["qd2"][j]) for j in range(n)]
     swing = [(sum(g[f"q{i}"][j] for i in range(1, 5)), sum(g[f"qd{i}"][j] for i in range(1, 5)))
@@ -243,12 +258,12 @@ def figure_torques(runs, title, png):
     for run, color in zip(runs, colors):
         label = (f"{run.summary['controller']}: ∫uᵀu = {run.summary['sum_sq_torque']:.0f}, "
                  f"{run.fall_text()}")
-        for i, ax in zip(biped_plot.JOINTS, axes):
+        for i, ax in zip(files.JOINTS, axes):
             ax.plot(run.col["t"], run.col[f"u{i}"], color=color, lw=0.9,
                     label=label if i == 1 else None)
             if run.summary["fell"]:
                 ax.axvline(run.summary["fall_time"], color=color, ls="--", lw=1.0)
-    for i, ax in zip(biped_plot.JOINTS, axes):
+    for i, ax in zip(files.JOINTS, axes):
         ax.set_ylabel(f"u{i} (N·m)")
         ax.grid(alpha=0.3)
         if runs[0].push:
@@ -271,7 +286,7 @@ def figure_animation(run, title, png):
 
     def draw(r):
         ax.clear()
-        q = [col[f"q{i}"][r] for i in biped_plot.JOINTS]
+        q = [col[f"q{i}"][r] for i in files.JOINTS]
         biped_plot.draw_robot(ax, q, (col["stance_foot_x"][r], 0.0), col["stance"][r] == "L",
                               lw=2.5)
         hip_x = col["hip_x"][r]
@@ -300,31 +315,25 @@ def figure_animation(run, title, png):
     plt.close(fig)
 
 
-def lowest_interior_swing_foot(gait_path):
-    """(height m, node) of the swing foot's lowest interior node (1..N-1)."""
-    _, g = biped_plot.read_table(gait_path, biped_plot.GAIT_COLUMNS)
-    heights = [biped_plot.joint_positions([g[f"q{i}"][j] for i in biped_plot.JOINTS])[
-        "swing_foot"][1] for j in range(len(g["t"]))]
-    node = min(range(1, len(heights) - 1), key=lambda j: heights[j])
-    return heights[node], node
-
-
-def draw_one(spec, results, runs_dir, out_dir):
+def draw_one(spec, results, results_path, runs_dir, out_dir):
     """Draws one figure; returns its manifest entry."""
     file_name, kind, names, paper_figure, title = spec
     png = os.path.join(out_dir, file_name)
     if kind == "gait":
         gait = results["gaits"][names[0]]
         plot_gait.draw_gait(gait["file"], png, FRAME_S, title=f"{title}: {gait['file']}")
-        height, node = lowest_interior_swing_foot(gait["file"])
+        height, node, _ = protocol.lowest_swing_foot(
+            gait["header"], f"{results_path}: gaits.{names[0]}.header")
         caption = (f"{title} ({gait['file']}, T = {float(gait['header']['T']):.4f} s, step "
                    f"{float(gait['header']['step_length']):.4f} m): a) one step every "
                    f"{1000 * FRAME_S:.0f} ms, b) torques. Lowest swing foot over nodes 1…N−1: "
-                   f"{biped_plot.length_text(height)} at node {node}.")
+                   f"{labels.length_text(height)} at node {node}.")
         return {"file": file_name, "paper_figure": paper_figure, "caption": caption}
-    runs = [Run(n, results["runs"][n], runs_dir) for n in names]
+    runs = [Run(n, results["runs"][n], runs_dir, results_path) for n in names]
+    title = run_title(title, runs)
     if kind == "stick_phase":
-        figure_stick_phase(runs[0], results["gaits"]["landing"]["file"], title, png)
+        closed_loop_gait = results["gaits"][results["closed_loop_gait"]]["file"]
+        figure_stick_phase(runs[0], closed_loop_gait, title, png)
     elif kind == "hip_xcop":
         figure_hip_xcop(runs[0], title, png)
     elif kind == "torques":
@@ -343,40 +352,43 @@ def check_results(path, results):
     """The entries the figures need, or an InputError naming the first gap."""
     for key in ("gaits", "runs"):
         if not isinstance(results.get(key), dict):
-            raise biped_plot.InputError(f"{path}: missing object '{key}'")
+            raise files.InputError(f"{path}: missing object '{key}'")
+    if results.get("closed_loop_gait") not in results["gaits"]:
+        raise files.InputError(f"{path}: closed_loop_gait: missing or not a gait")
     for _, kind, names, _, _ in FIGURE_SPECS:
         table = results["gaits"] if kind == "gait" else results["runs"]
         for name in names:
             if name not in table:
-                raise biped_plot.InputError(
+                raise files.InputError(
                     f"{path}: missing {'gait' if kind == 'gait' else 'run'} '{name}'")
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = cli.FlagParser(description=__doc__.splitlines()[0])
     parser.add_argument("--results", default="report/results.json")
     parser.add_argument("--runs_dir", default="build/reproduction/runs")
     parser.add_argument("--out_dir", default="report/figures")
     parser.add_argument("--jobs", type=int, default=os.cpu_count())
     a = parser.parse_args()
+    cli.at_least_one("jobs", a.jobs)
     started = time.monotonic()
     try:
-        results = biped_plot.read_json(a.results)
+        results = files.read_json(a.results)
         check_results(a.results, results)
         os.makedirs(a.out_dir, exist_ok=True)
         with concurrent.futures.ProcessPoolExecutor(max_workers=max(1, a.jobs)) as pool:
-            futures = [pool.submit(draw_one, spec, results, a.runs_dir, a.out_dir)
+            futures = [pool.submit(draw_one, spec, results, a.results, a.runs_dir, a.out_dir)
                        for spec in FIGURE_SPECS]
             entries = []
             for spec, future in zip(FIGURE_SPECS, futures):
                 entries.append(future.result())
                 print(f"plot_report: wrote {os.path.join(a.out_dir, spec[0])}", file=sys.stderr)
-    except biped_plot.InputError as e:
-        biped_plot.fail(e)
-    manifest = {"generated_by": "tools/plot_report.py", "results": a.results,
+    except files.InputError as e:
+        files.fail(e)
+    manifest = {"generated_by": "tools/plotting/plot_report.py", "results": a.results,
                 "elapsed_s": time.monotonic() - started, "figures": entries}
     path = os.path.join(a.out_dir, "figures.json")
-    biped_plot.write_text_atomically(path, json.dumps(manifest, indent=1) + "\n")
+    files.write_text_atomically(path, json.dumps(manifest, indent=1) + "\n")
     print(f"plot_report: wrote {path} ({manifest['elapsed_s']:.1f} s)", file=sys.stderr)
 
 

@@ -1,0 +1,15 @@
+"""The experiment protocol of the reproduction (report/REPORT.md) and what the
+experiment, report and plotting scripts share:
+
+  protocol    the experiments E0-E3 and their simulate flags, the controller
+              settings by label, run and case names, the orbit rule, the
+              lowest swing foot of a gait, the robustness searches
+  runner      SimulationRunner: launches build/tools/simulate, its "map many
+              simulations" step pluggable (ThreadPoolMap by default)
+  files       readers and atomic writers of the project's CSV and JSON files
+  kinematics  the stick-figure kinematics of the 5-link biped
+  labels      report and figure labels built from what each run recorded
+  cli         gflags-style command lines: one line naming a bad flag, exit 2
+
+Scripts put tools/experiments on sys.path and import from here.
+"""

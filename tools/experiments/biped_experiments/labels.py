@@ -1,0 +1,74 @@
+"""Labels of the report and the figures, built from what a run recorded in its
+simulate summary (docs/conventions.md §8: "options" and the controller's
+rhc_... / pd_... fields), never typed: a label cannot disagree with its run.
+Every function takes a results.Node of one run's summary."""
+
+
+def length_text(m):
+    """A small length for a reader: in m with an exponent below 0.1 mm, else
+    in mm."""
+    return f"{m:.1e} m" if abs(m) < 1e-4 else f"{1000 * m:.3g} mm"
+
+
+def ms_text(seconds):
+    return f"{1000 * seconds:g} ms"
+
+
+def push_text(options):
+    """'40 N·s push at 2.21 s'."""
+    return f"{options['impulse_ns'].num():g} N·s push at {options['impulse_time_s'].num():g} s"
+
+
+def disturbance_text(summary):
+    """What a run faces: 'no push', '40 N·s push at 2.21 s, torso ×1.5',
+    'start at rest (q = 0, q̇ = 0)'."""
+    options = summary["options"]
+    parts = []
+    if summary["start"].string() == "rest":
+        parts.append("start at rest (q = 0, q̇ = 0)")
+    if options["impulse_ns"].num() != 0:
+        parts.append(push_text(options))
+    torso = options["torso_mass_scale"].num()
+    if torso != 1:
+        parts.append(f"torso ×{torso:g}")
+    return ", ".join(parts) or "no push"
+
+
+def contact_text(options):
+    """'pinned foot', 'unilateral foot, μ = 1'."""
+    contact = options["contact"].string()
+    if contact == "pinned":
+        return "pinned foot"
+    mu = options["friction_mu"].num_or_none()
+    return f"{contact} foot, μ = {'∞' if mu is None else f'{mu:g}'}"
+
+
+def rhc_settings_text(summary):
+    return (f"Tc = {ms_text(summary['rhc_horizon_s'].num())}, Sf scale "
+            f"{summary['rhc_endpoint_scale'].num():g}")
+
+
+def pd_settings_text(summary):
+    feedforward = "gait feedforward" if summary["pd_feedforward"].boolean() else \
+        "no feedforward"
+    return (f"Kp {summary['pd_kp'].num():g}, Kd {summary['pd_kd'].num():g}, {feedforward}, "
+            f"every {ms_text(summary['options']['control_period_s'].num())}")
+
+
+# simulate's --controller -> the text of the settings its summary records.
+SETTINGS_TEXT = {"rhc": rhc_settings_text, "pd": pd_settings_text}
+
+
+def settings_text(summary):
+    """'Tc = 30 ms, Sf scale 10000' or 'Kp 1000, Kd 10, gait feedforward, every 10 ms'."""
+    node = summary["controller"]
+    kind = node.string()
+    if kind not in SETTINGS_TEXT:
+        raise node.error(f"unknown controller '{kind}' (known: {', '.join(SETTINGS_TEXT)})")
+    return SETTINGS_TEXT[kind](summary)
+
+
+def controller_text(label, description, summary):
+    """'RHC rhc, working setting (Tc = 30 ms, Sf scale 10000)'."""
+    return (f"{summary['controller'].string().upper()} `{label}`, {description} "
+            f"({settings_text(summary)})")
