@@ -1,17 +1,21 @@
 #!/usr/bin/python3
 """Tests of the reproduction report's scripts (ctest: report_test).
 
-  * tools/make_report.py on small hand-made inputs in a temporary folder:
-    it writes REPORT.md from them, and a missing or malformed input (file,
-    JSON, field, figure, gait) fails with exit code 2 and one line naming the
-    file and what is wrong, leaving no REPORT.md (and an older one untouched).
-  * tools/experiments.py's limit search on a made-up survival function,
-    monotonic and not.
-  * tools/plotting/biped_plot.py's kinematics against inspect_model.
+  * tools/experiments/make_report.py on small inputs made from the protocol
+    (biped_experiments.protocol) in a temporary folder: it writes REPORT.md
+    from them, its labels name what the runs recorded, and a missing or
+    malformed input (file, JSON, field, figure, gait) fails with exit code 2
+    and one line naming the file and what is wrong, leaving no REPORT.md (and
+    an older one untouched).
+  * tools/experiments/experiments.py's limit search on a made-up survival
+    function, monotonic and not.
+  * protocol.on_e0_orbit against tests/rhc_closed_loop_test.cc's rule.
+  * biped_experiments.kinematics against inspect_model.
 
   /usr/bin/python3 tests/report_test.py [--inspect_model=build/tools/inspect_model]
 """
 import json
+import math
 import os
 import subprocess
 import sys
@@ -21,9 +25,8 @@ import unittest
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TOOLS = os.path.join(ROOT, "tools")
 sys.path.insert(0, os.path.join(TOOLS, "experiments"))
-sys.path.insert(0, os.path.join(TOOLS, "plotting"))
-import biped_plot  # noqa: E402
 import experiments  # noqa: E402
+from biped_experiments import kinematics, protocol  # noqa: E402
 
 MAKE_REPORT = os.path.join(TOOLS, "experiments", "make_report.py")
 
@@ -40,26 +43,29 @@ def take_flag(name):
 
 INSPECT_MODEL = take_flag("inspect_model")
 
-GAIT_CSV = """# T=0.8
-# N=2
-# vd=0.5
-# cost=0.17
-# step_length=0.43
-# mean_speed=0.5
+GAIT_HEADER = {"T": "0.8", "N": "2", "vd": "0.5", "cost": "0.17", "step_length": "0.43",
+               "mean_speed": "0.5", "min_swing_foot_height_m": "0.0123",
+               "min_swing_foot_node": "1"}
+GAIT_CSV = "".join(f"# {k}={v}\n" for k, v in GAIT_HEADER.items()) + """\
 t,q1,q2,q3,q4,q5,qd1,qd2,qd3,qd4,qd5,qdd1,qdd2,qdd3,qdd4,qdd5,u1,u2,u3,u4,u5
 0,-0.25,-0.07,0.41,0.16,0.07,0,0,0,0,0,0,0,0,0,0,0,1,2,3,4
 0.4,0,-0.2,0.3,-0.1,0.3,0,0,0,0,0,0,0,0,0,0,0,1,2,3,4
 0.8,0.32,-0.07,-0.16,-0.41,0.0721,0,0,0,0,0,0,0,0,0,0,0,1,2,3,4
 """
-CONTACTS = ("pinned", "unilateral")
+CONTACTS = protocol.CONTACTS
 # The made-up costs of the runs the paper compares; the report must show them.
 RHC_COST_17 = 1234.5
 PD_LIMIT_NS = 3.5
+# The made-up settings the controllers record; the report's labels must show them.
+RHC_HORIZON_S = 0.042
+PD_KP = 1234.0
 
 
-def summary(fell=False, cost=8000.0, impulse_ns=0.0, torso=1.0):
-    return {
-        "controller": "rhc", "start": "gait", "fell": fell,
+def summary(flags, fell=False, cost=8000.0):
+    """A simulate summary of a run with these flags (docs/conventions.md §8)."""
+    controller = flags["controller"]
+    s = {
+        "controller": controller, "start": flags.get("start", "gait"), "fell": fell,
         "fall_reason": "scuffing" if fell else None, "fall_time": 1.5 if fell else None,
         "fall_detail": None, "steps": 3 if fell else 6, "duration": 1.5 if fell else 6.0,
         "sum_sq_torque": cost, "mean_speed_last_2s": 0.48, "max_abs_xcop": 0.05,
@@ -67,9 +73,20 @@ def summary(fell=False, cost=8000.0, impulse_ns=0.0, torso=1.0):
         "impact_times": [0.86, 1.72, 2.6], "step_lengths": [0.43, 0.43, 0.43],
         "max_friction_ratio": 0.3, "max_friction_ratio_push": 0.4, "min_f1v": -10.0,
         "min_f1v_push": -10.0, "pull_time": 0.0, "final_hip_x": 2.9,
-        "options": {"impulse_ns": impulse_ns, "impulse_time_s": 2.21,
-                    "impulse_duration_s": 0.01, "torso_mass_scale": torso},
+        "options": {"duration_s": 6.0, "control_period_s": 0.01,
+                    "impulse_ns": flags.get("impulse_ns", 0.0), "impulse_time_s": 2.21,
+                    "impulse_duration_s": 0.01,
+                    "torso_mass_scale": flags.get("torso_mass_scale", 1.0),
+                    "contact": flags["contact"],
+                    "friction_mu": None if flags["contact"] == "pinned" else 1.0,
+                    "joint_limit_margin_rad": flags.get("joint_limit_margin_rad", 0.35)},
     }
+    if controller == "rhc":
+        s.update(rhc_horizon_s=flags.get("rhc_horizon_s", RHC_HORIZON_S),
+                 rhc_endpoint_scale=10000.0, rhc_max_iterations=3)
+    else:
+        s.update(pd_kp=PD_KP, pd_kd=10.0, pd_feedforward=True)
+    return s
 
 
 def limit(controller, contact, quantity, value, first_fall):
@@ -83,54 +100,40 @@ def limit(controller, contact, quantity, value, first_fall):
             "largest_survived": value, "limit_run": brief, "first_fall_run": fall}
 
 
+def entries(planned):
+    return {name: {"controller": run.controller, "case": run.case, "contact": run.contact,
+                   "flags": run.flags, "summary": summary(run.flags)}
+            for name, run in planned.items()}
+
+
 def make_results(folder):
+    """results.json of the whole protocol (experiments.py reproduce's shape),
+    every run made up."""
     gaits = {}
-    for label in ("literal", "landing"):
+    for label in protocol.GAITS:
         path = os.path.join(folder, f"gait_{label}.csv")
         with open(path, "w") as f:
             f.write(GAIT_CSV)
         gaits[label] = {"file": path, "flags": ["--flagfile=data/paper_gait.flags"],
-                        "header": {"T": "0.8", "step_length": "0.43", "mean_speed": "0.5"}}
-    runs = {}
-
-    def add(controller, case, contact, **kw):
-        runs[f"{controller}_{case}_{contact}"] = {
-            "controller": controller, "case": case, "contact": contact,
-            "flags": {"controller": controller.split("-")[0], "contact": contact},
-            "summary": summary(**kw)}
-
+                        "header": dict(GAIT_HEADER)}
+    runs = entries(protocol.planned_runs())
+    comparison = protocol.case_name("impulse_ns", protocol.PD_COMPARISON_PUSH_NS)
     for contact in CONTACTS:
-        for controller in ("rhc", "rhc-tc10", "rhc-paper"):
-            for case in ("E0", "E1", "E2", "E3"):
-                add(controller, case, contact, impulse_ns=40.0 if case in ("E1", "E2") else 0.0)
-        add("rhc", "impulse17", contact, cost=RHC_COST_17, impulse_ns=17.0)
-        add("pd", "impulse17", contact, fell=True, cost=3000.0, impulse_ns=17.0)
-        add("rhc", "torso1.2", contact, torso=1.2)
-        add("pd", "torso1.2", contact, torso=1.2)
-        add("rhc", f"impulse{PD_LIMIT_NS:g}", contact, impulse_ns=PD_LIMIT_NS)
-        add("pd", f"impulse{PD_LIMIT_NS:g}", contact, impulse_ns=PD_LIMIT_NS)
-    limits = [limit(c, contact, q, PD_LIMIT_NS if q == "impulse_ns" else 1.1,
-                    PD_LIMIT_NS + 0.3 if q == "impulse_ns" else 1.11)
-              for c in ("rhc", "pd") for contact in CONTACTS
-              for q in ("impulse_ns", "torso_mass_scale")]
-    protocol = {
-        "duration_s": 6.0, "push_time_s": 2.21, "push_ns": 40.0,
-        "pd_comparison_push_ns": 17.0, "pd_comparison_torso_scale": 1.2,
-        "experiments": {"E0": {}, "E1": {"impulse_ns": 40.0}, "E2": {"impulse_ns": 40.0},
-                        "E3": {"start": "rest"}},
-        "controllers": {"rhc": {"controller": "rhc"},
-                        "rhc-tc10": {"controller": "rhc", "rhc_horizon_s": 0.01},
-                        "rhc-paper": {"controller": "rhc", "rhc_setting": "paper"},
-                        "pd": {"controller": "pd"}},
-        "experiment_controllers": ["rhc", "rhc-tc10", "rhc-paper"],
-        "pd_cases": [["impulse_ns", 17.0], ["torso_mass_scale", 1.2]],
-        "limit_ranges": {q: {"lo": 0.0, "hi": 60.0, "step": 5.0, "tolerance": 0.5}
-                         for q in ("impulse_ns", "torso_mass_scale")},
-    }
-    return {"source_version": "test", "machine": {"cpu": "test cpu", "cores": 2, "load_average_1min": 0.5},
-            "protocol": protocol, "gaits": gaits, "simulate_runs": len(runs),
+        runs[protocol.run_name("rhc", comparison, contact)]["summary"]["sum_sq_torque"] = \
+            RHC_COST_17
+        pd = runs[protocol.run_name("pd", comparison, contact)]
+        pd["summary"] = summary(pd["flags"], fell=True, cost=3000.0)
+    limits = {(c, contact, q): limit(c, contact, q, PD_LIMIT_NS if q == "impulse_ns" else 1.1,
+                                     PD_LIMIT_NS + 0.3 if q == "impulse_ns" else 1.11)
+              for c in protocol.LIMIT_CONTROLLERS for contact in CONTACTS
+              for q in protocol.LIMIT_RANGES}
+    runs.update(entries(protocol.runs_at_pd_limits(runs, limits)))
+    return {"source_version": "test",
+            "machine": {"cpu": "test cpu", "cores": 2, "load_average_1min": 0.5}, "jobs": 3,
+            "protocol": protocol.record(), "gaits": gaits,
+            "closed_loop_gait": protocol.CLOSED_LOOP_GAIT, "simulate_runs": len(runs),
             "runs_dir": "runs", "timing_s": {"gaits": 0.5, "simulations": 5.0},
-            "runs": runs, "limits": limits}
+            "runs": runs, "limits": list(limits.values())}
 
 
 class MakeReportTest(unittest.TestCase):
@@ -175,8 +178,9 @@ class MakeReportTest(unittest.TestCase):
         self.assertEqual([f for f in os.listdir(self.folder) if ".tmp." in f], [])
 
     def test_writes_the_report_from_the_inputs(self):
-        fallen = self.results["runs"]["rhc_E3_unilateral"]["summary"]
-        fallen.update(summary(fell=True), fall_detail="|f1h| / f1v = 2 > mu = 1")
+        fallen = self.results["runs"]["rhc_E3_unilateral"]
+        fallen["summary"] = dict(summary(fallen["flags"], fell=True),
+                                 fall_detail="|f1h| / f1v = 2 > mu = 1")
         self.write_inputs()
         done = self.make_report()
         self.assertEqual(done.returncode, 0, done.stderr)
@@ -189,6 +193,43 @@ class MakeReportTest(unittest.TestCase):
         self.assertIn("](figures/tiny.png)", report)
         self.assertIn("test cpu", report)
         self.assertIn("(\\|f1h\\| / f1v = 2 > mu = 1)", report)  # a '|' in a table cell
+
+    def report(self):
+        self.write_inputs()
+        done = self.make_report()
+        self.assertEqual(done.returncode, 0, done.stderr)
+        with open(self.report_path) as f:
+            return f.read()
+
+    def test_labels_name_what_the_runs_recorded(self):
+        report = self.report()
+        self.assertIn(f"Tc = {1000 * RHC_HORIZON_S:g} ms", report)     # rhc_horizon_s
+        self.assertIn("Tc = 10 ms", report)                # rhc-tc10's flag, recorded
+        self.assertIn(f"Kp {PD_KP:g}, Kd 10", report)      # pd_kp, pd_kd
+        self.assertIn("unilateral foot, μ = 1", report)    # options.friction_mu
+        self.assertIn("3 at a time", report)               # results.json's jobs
+        for run in self.results["runs"].values():
+            run["summary"]["options"]["impulse_time_s"] = 2.5
+        self.assertIn("40 N·s push at 2.5 s", self.report())
+
+    def test_runs_of_one_controller_that_disagree(self):
+        self.results["runs"]["rhc_E2_pinned"]["summary"]["rhc_horizon_s"] = 0.05
+        self.write_inputs()
+        self.assert_fails_naming(self.results_path, "runs", "different settings",
+                                 "rhc_E2_pinned")
+
+    def test_gait_without_its_lowest_swing_foot(self):
+        del self.results["gaits"]["landing"]["header"]["min_swing_foot_node"]
+        self.write_inputs()
+        self.assert_fails_naming(self.results_path, "gaits.landing.header",
+                                 "min_swing_foot_node")
+
+    def test_bad_flag_is_one_line(self):
+        done = subprocess.run([sys.executable, MAKE_REPORT, "--resluts=x"],
+                              capture_output=True, text=True)
+        self.assertEqual(done.returncode, 2)
+        self.assertEqual(len(done.stderr.strip().splitlines()), 1, done.stderr)
+        self.assertIn("--resluts=x", done.stderr)
 
     def test_missing_results_file(self):
         self.write_inputs()
@@ -249,7 +290,7 @@ class MakeReportTest(unittest.TestCase):
 
 
 class LimitSearchTest(unittest.TestCase):
-    SEARCH = experiments.SearchRange(lo=0.0, hi=60.0, step=5.0, tolerance=0.5)
+    SEARCH = protocol.SearchRange(lo=0.0, hi=60.0, step=5.0, tolerance=0.5)
 
     @staticmethod
     def serial_map(function, items):
@@ -291,18 +332,68 @@ class KinematicsTest(unittest.TestCase):
         done = subprocess.run([INSPECT_MODEL, "--q=" + ",".join(map(str, q)), "--qd=0,0,0,0,0"],
                               capture_output=True, text=True, check=True)
         model = json.loads(done.stdout)
-        p = biped_plot.joint_positions(q)
+        p = kinematics.joint_positions(q)
         for ours, theirs in ((p["hip"], model["hip"]), (p["swing_foot"], model["swing_foot"])):
             for a, b in zip(ours, theirs):
                 self.assertAlmostEqual(a, b, places=12)
 
     def test_relative_from_absolute(self):
         theta = [0.32, 0.25, 0.09, -0.32, -0.25]
-        q = biped_plot.relative_from_absolute(theta)
+        q = kinematics.relative_from_absolute(theta)
         total = 0.0
         for t, angle in zip(theta, q):
             total += angle
             self.assertAlmostEqual(total, t, places=15)
+
+
+def cc_on_the_orbit_of(e0, r):
+    """tests/rhc_closed_loop_test.cc's ExpectOnTheOrbitOf, restated line by
+    line: ASSERT_GE(e0.impacts.size(), 3u); ASSERT_GE(r.impacts.size(), 2u);
+    for k over r's last two impacts, nearest = min over j of E0's last three
+    |r[k] - e0[j]| (starting at infinity); EXPECT_LT(nearest, 1e-2)."""
+    if len(e0) < 3 or len(r) < 2:
+        return False
+    ok = True
+    for k in range(len(r) - 2, len(r)):
+        nearest = math.inf
+        for j in range(len(e0) - 3, len(e0)):
+            nearest = min(nearest, abs(r[k] - e0[j]))
+        ok = ok and nearest < 1e-2
+    return ok
+
+
+class OrbitRuleTest(unittest.TestCase):
+    E0 = [0.90, 1.20, 1.344, 1.357, 1.331]
+
+    def test_same_verdicts_as_the_closed_loop_test(self):
+        sequences = [
+            self.E0,                                   # E0 itself: on its orbit
+            [2.0, 1.5, 1.35, 1.34],                    # both near E0's last three
+            [2.0, 1.5, 1.35, 1.40],                    # the last one off
+            [2.0, 1.40, 1.35],                         # the one before the last off
+            [1.3, 1.341],                              # just two impacts, both near
+            [1.35],                                    # one impact: not enough
+            [],
+            [1.0, 1.321, 1.367 - 1e-9],                # just inside the 1e-2
+            [1.0, 1.321, 1.367],                       # exactly 1e-2 away (strict <)
+            [1.0, 1.344 + 0.5, 1.344],                 # the earlier impacts do not count
+            [1.2, 0.9],                                # near E0's early impacts only
+        ]
+        for r in sequences:
+            with self.subTest(r=r):
+                self.assertEqual(protocol.on_e0_orbit(self.E0, r),
+                                 cc_on_the_orbit_of(self.E0, r))
+        self.assertTrue(protocol.on_e0_orbit(self.E0, self.E0))
+        self.assertFalse(protocol.on_e0_orbit(self.E0, [2.0, 1.5, 1.35, 1.40]))
+
+    def test_short_e0(self):
+        for e0 in ([], [1.3], [1.3, 1.3]):
+            self.assertEqual(protocol.on_e0_orbit(e0, [1.3, 1.3]),
+                             cc_on_the_orbit_of(e0, [1.3, 1.3]))
+            self.assertFalse(protocol.on_e0_orbit(e0, [1.3, 1.3]))
+
+    def test_a_non_finite_error_is_off_the_orbit(self):
+        self.assertFalse(protocol.on_e0_orbit(self.E0, [1.35, None]))
 
 
 if __name__ == "__main__":
