@@ -14,7 +14,7 @@ One line per (Tc, scale, w), one cell per experiment:
 followed by the last Poincare error (pe), the speed (v) and the RHC's most Gauss-Newton
 iterations in one solve (it).
 
-  /usr/bin/python3 tools/experiments/rhc_sweep.py   # the README's horizon x scale grid (w = 1e-3, §4's)
+  /usr/bin/python3 tools/experiments/rhc_sweep.py   # the README's horizon x scale grid (w = 1e-3)
   /usr/bin/python3 tools/experiments/rhc_sweep.py --horizons=0.03 --scales=3e3,1e4,3e4,1e5 \\
       --qd_weights=1e-3,1e-2,3e-2,1e-1              # the README's scale x q-dot weight grid
 

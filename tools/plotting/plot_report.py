@@ -52,22 +52,22 @@ def paper_run(case):
 
 COMPARISON_CASE = protocol.case_name("impulse_ns", protocol.PD_COMPARISON_PUSH_NS)
 # The figures: (file, kind, gait labels or run names, paper figure, title).  A
-# run figure's title is completed from its runs (run_title).
+# run figure's title is a template completed from its runs (run_title).
 FIGURE_SPECS = [
     ("fig3_gait_literal.png", "gait", ["literal"], "Fig. 3",
      "The paper's literal optimal gait"),
     ("fig3_gait_landing5mm.png", "gait", ["landing"], "Fig. 3",
      "The landing-clearance gait (the closed-loop experiments' reference)"),
-    ("e1_stick_phase.png", "stick_phase", [paper_run("E1")], "Fig. 4", "E1"),
-    ("e1_hip_xcop.png", "hip_xcop", [paper_run("E1")], "Fig. 5", "E1"),
-    ("e2_stick_phase.png", "stick_phase", [paper_run("E2")], "Fig. 6", "E2"),
-    ("e2_hip_xcop.png", "hip_xcop", [paper_run("E2")], "Fig. 7", "E2"),
-    ("e3_stick_phase.png", "stick_phase", [paper_run("E3")], "Fig. 8", "E3"),
-    ("e3_hip_xcop.png", "hip_xcop", [paper_run("E3")], "(none)", "E3"),
+    ("e1_stick_phase.png", "stick_phase", [paper_run("E1")], "Fig. 4", "E1: {controllers}"),
+    ("e1_hip_xcop.png", "hip_xcop", [paper_run("E1")], "Fig. 5", "E1: {controllers}"),
+    ("e2_stick_phase.png", "stick_phase", [paper_run("E2")], "Fig. 6", "E2: {controllers}"),
+    ("e2_hip_xcop.png", "hip_xcop", [paper_run("E2")], "Fig. 7", "E2: {controllers}"),
+    ("e3_stick_phase.png", "stick_phase", [paper_run("E3")], "Fig. 8", "E3: {controllers}"),
+    ("e3_hip_xcop.png", "hip_xcop", [paper_run("E3")], "(none)", "E3: {controllers}"),
     ("e4_torques_17ns.png", "torques",
      [paper_run(COMPARISON_CASE), protocol.run_name(protocol.PAPER_PD, COMPARISON_CASE, "pinned")],
-     "§4.4", "E4: torques"),
-    ("e1_animation.gif", "animation", [paper_run("E1")], "Fig. 4", "E1 animated"),
+     "§4.4", "E4: {controllers} torques"),
+    ("e1_animation.gif", "animation", [paper_run("E1")], "Fig. 4", "E1 animated: {controllers}"),
 ]
 
 
@@ -100,12 +100,12 @@ class Run:
         return " ".join(f"--{k}={v}" for k, v in self.flags.items())
 
 
-def run_title(prefix, runs):
-    """'E1: RHC, 40 N·s push at 2.21 s, pinned foot': the controllers and
-    what the first run faced, as they recorded it."""
+def run_title(template, runs):
+    """'E1: RHC, 40 N·s push at 2.21 s, pinned foot': the template with the
+    runs' controllers, then what the first run faced, as they recorded it."""
     first = runs[0].node
     controllers = " and ".join(r.summary["controller"].upper() for r in runs)
-    return (f"{prefix}: {controllers}, {labels.disturbance_text(first)}, "
+    return (f"{template.format(controllers=controllers)}, {labels.disturbance_text(first)}, "
             f"{labels.contact_text(first['options'])}")
 
 

@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # The main job of the README, on a fresh Debian 12 machine: installs what is
 # missing, builds in Release, then reproduces the paper's §4 end to end:
-# optimizes the gaits, runs every experiment (tools/experiments.py), draws
-# every figure (tools/plot_report.py) and writes report/REPORT.md
-# (tools/make_report.py).  Prints the wall time of the job after the build.
+# optimizes the gaits, runs every experiment (tools/experiments/experiments.py;
+# the protocol is tools/experiments/biped_experiments/protocol.py), draws every
+# figure (tools/plotting/plot_report.py) and writes report/REPORT.md
+# (tools/experiments/make_report.py).  Prints the wall time of the job after
+# the build.
 #
 #   tools/scripts/reproduce.sh            # JOBS=n to change the parallel simulations (default: nproc)
 set -euo pipefail
