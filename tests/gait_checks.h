@@ -61,7 +61,6 @@ inline void ExpectGaitObeysTheModel(const Gait& gait, const Vec5<double>& qf,
   const ImpactResult<double> impact = model.Impact(x[n].q, x[n].qd);
   EXPECT_LE((x[0].q - impact.q_plus).cwiseAbs().maxCoeff(), tol.periodicity);
   EXPECT_LE((x[0].qd - impact.qd_plus).cwiseAbs().maxCoeff(), tol.periodicity);
-  EXPECT_NEAR(GaitPeriodicityError(model, gait), 0.0, tol.periodicity);
 
   // eq. 24 and the swing foot above the ground.
   for (int j = 1; j < n; ++j) {

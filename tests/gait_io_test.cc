@@ -143,5 +143,25 @@ TEST(GaitIoTest, WriteThenReadFile) {
   std::remove(path.c_str());
 }
 
+// GaitPeriodicityError against the model's impact map applied by hand: zero
+// for a gait whose row 0 is Delta(row N), the largest entry of the mismatch
+// otherwise (the committed gaits: see committed_gait_test.cc).
+TEST(GaitIoTest, PeriodicityErrorIsTheLargestMismatchAfterTheImpact) {
+  const BipedModel model;
+  Gait g;
+  g.N = 2;
+  g.T = 0.8;
+  g.nodes.resize(3);
+  g.nodes[2].q = PaperPreImpactPosture(model);
+  g.nodes[2].qd << 0.8, -0.5, 0.3, 1.0, -1.0;
+  const ImpactResult<double> impact = model.Impact(g.nodes[2].q, g.nodes[2].qd);
+  g.nodes[0].q = impact.q_plus;
+  g.nodes[0].qd = impact.qd_plus;
+  EXPECT_EQ(GaitPeriodicityError(model, g), 0.0);
+  g.nodes[0].qd(3) += 2e-3;
+  g.nodes[0].q(1) -= 1e-3;
+  EXPECT_NEAR(GaitPeriodicityError(model, g), 2e-3, 1e-15);
+}
+
 }  // namespace
 }  // namespace biped

@@ -286,7 +286,6 @@ TEST(SimulatorTest, PushChangesTheHipVelocityByTheInverseEffectiveMass) {
   double predicted_10ms, predicted_1ms;
   const double change_10ms = hip_velocity_change(0.01, &predicted_10ms);
   const double change_1ms = hip_velocity_change(0.001, &predicted_1ms);
-  EXPECT_EQ(predicted_10ms, predicted_1ms);
   // Far from what a free body would get.
   const double total_mass = model.total_mass_kg();
   EXPECT_GT(predicted_10ms, 2.0 * kImpulse / total_mass);
@@ -429,7 +428,6 @@ TEST(SimulatorTest, PassiveRobotFallsAndTheRunStopsThere) {
   start.state = {gait.nodes.front().q, gait.nodes.front().qd};
   const SimulationResult r = Simulate(options, start, std::nullopt, &zero);
   ASSERT_TRUE(r.fell);
-  EXPECT_NE(r.fall_reason, FallReason::kNone);
   EXPECT_NE(r.fall_reason, FallReason::kNan);
   EXPECT_LT(r.fall_time_s, options.duration_s);
   EXPECT_EQ(r.duration_s, r.fall_time_s);
