@@ -24,30 +24,19 @@
 
 namespace biped {
 
-class BoxConstraint {
+class BoxConstraint : public JointBox {
  public:
   static constexpr ConstraintKind kKind = ConstraintKind::kBox;
   static constexpr int kNumResiduals = kNumJoints;
   using ParameterSizes = std::integer_sequence<int, 5>;
 
-  BoxConstraint(const Vec5<double>& lower, const Vec5<double>& upper) {
-    for (int i = 0; i < kNumJoints; ++i) {
-      lower_[i] = lower(i);
-      upper_[i] = upper(i);
-    }
-  }
+  BoxConstraint(const Vec5<double>& lower, const Vec5<double>& upper) : JointBox(lower, upper) {}
 
   template <typename T>
   bool operator()(const T* x, T* value) const {
     for (int i = 0; i < kNumJoints; ++i) value[i] = x[i];
     return true;
   }
-
-  const std::array<double, kNumResiduals>& lower() const { return lower_; }
-  const std::array<double, kNumResiduals>& upper() const { return upper_; }
-
- private:
-  std::array<double, kNumResiduals> lower_, upper_;
 };
 
 }  // namespace biped

@@ -18,13 +18,17 @@
 //   const std::array<double, kNumResiduals>& lower() const, upper() const;
 //   template <typename T> bool operator()(const T* x1, ..., T* values) const;
 // so that CreateAutoDiff(new C(...)) is its values' autodiff cost function.
+// EqualToZero and JointBox below provide lower() and upper() for the common
+// cases.
 #ifndef BIPED_RESIDUALS_CONSTRAINT_H_
 #define BIPED_RESIDUALS_CONSTRAINT_H_
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <utility>
 
+#include "biped/model.h"
 #include "ceres/autodiff_cost_function.h"
 
 namespace biped {
@@ -63,6 +67,33 @@ inline double RowViolation(ConstraintKind kind, int num_rows, const double* c) {
   }
   return violation;
 }
+
+// The bounds of an equality, v(x) = 0: a base of the equality functors.
+template <int kNumValues>
+class EqualToZero {
+ public:
+  const std::array<double, kNumValues>& lower() const { return zero_; }
+  const std::array<double, kNumValues>& upper() const { return zero_; }
+
+ private:
+  std::array<double, kNumValues> zero_ = {};
+};
+
+// The bounds of a box on 5 values (per joint): a base of the box functors.
+class JointBox {
+ public:
+  JointBox(const Vec5<double>& lower, const Vec5<double>& upper) {
+    for (int i = 0; i < kNumJoints; ++i) {
+      lower_[i] = lower(i);
+      upper_[i] = upper(i);
+    }
+  }
+  const std::array<double, kNumJoints>& lower() const { return lower_; }
+  const std::array<double, kNumJoints>& upper() const { return upper_; }
+
+ private:
+  std::array<double, kNumJoints> lower_, upper_;
+};
 
 // The autodiff cost function of a functor whose residual count is
 // F::kNumResiduals and whose parameter blocks are F::ParameterSizes.  Takes

@@ -19,7 +19,7 @@
 
 namespace biped {
 
-class DynamicsConstraint {
+class DynamicsConstraint : public EqualToZero<kNumJoints> {
  public:
   static constexpr ConstraintKind kKind = ConstraintKind::kEquality;
   static constexpr int kNumResiduals = kNumJoints;
@@ -42,13 +42,9 @@ class DynamicsConstraint {
     return true;
   }
 
-  const std::array<double, kNumResiduals>& lower() const { return zero_; }
-  const std::array<double, kNumResiduals>& upper() const { return zero_; }
-
  private:
   const BipedModel* model_;
   int num_intervals_;
-  std::array<double, kNumResiduals> zero_ = {};
 };
 
 }  // namespace biped

@@ -20,7 +20,7 @@
 
 namespace biped {
 
-class JointRateConstraint {
+class JointRateConstraint : public JointBox {
  public:
   static constexpr ConstraintKind kKind = ConstraintKind::kBox;
   static constexpr int kNumResiduals = kNumJoints;
@@ -29,12 +29,7 @@ class JointRateConstraint {
 
   JointRateConstraint(int num_intervals, Stencil stencil, const Vec5<double>& qd_min,
                       const Vec5<double>& qd_max)
-      : num_intervals_(num_intervals), stencil_(stencil) {
-    for (int i = 0; i < kNumJoints; ++i) {
-      lower_[i] = qd_min(i);
-      upper_[i] = qd_max(i);
-    }
-  }
+      : JointBox(qd_min, qd_max), num_intervals_(num_intervals), stencil_(stencil) {}
 
   template <typename T>
   bool operator()(const T* q_a, const T* q_b, const T* q_c, const T* duration, T* rate) const {
@@ -45,13 +40,9 @@ class JointRateConstraint {
     return true;
   }
 
-  const std::array<double, kNumResiduals>& lower() const { return lower_; }
-  const std::array<double, kNumResiduals>& upper() const { return upper_; }
-
  private:
   int num_intervals_;
   Stencil stencil_;
-  std::array<double, kNumResiduals> lower_, upper_;
 };
 
 }  // namespace biped

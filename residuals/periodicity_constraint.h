@@ -24,7 +24,7 @@
 
 namespace biped {
 
-class PeriodicityConstraint {
+class PeriodicityConstraint : public EqualToZero<2 * kNumJoints> {
  public:
   static constexpr ConstraintKind kKind = ConstraintKind::kEquality;
   static constexpr int kNumResiduals = 2 * kNumJoints;
@@ -47,13 +47,9 @@ class PeriodicityConstraint {
     return true;
   }
 
-  const std::array<double, kNumResiduals>& lower() const { return zero_; }
-  const std::array<double, kNumResiduals>& upper() const { return zero_; }
-
  private:
   const BipedModel* model_;
   int num_intervals_;
-  std::array<double, kNumResiduals> zero_ = {};
 };
 
 }  // namespace biped

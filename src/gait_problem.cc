@@ -449,15 +449,8 @@ GaitSolveResult GaitProblem::Solve(const std::function<void(const StageReport&)>
 void GaitProblem::UpdatePenalties(const ConstraintViolations& now,
                                   const ConstraintViolations& before) {
   const std::vector<ConstraintBlock>& constraints = blocks_->transcription.constraints;
-  std::vector<double> values, rows;
   for (size_t k = 0; k < constraints.size(); ++k) {
-    const ConstraintBlock& block = constraints[k];
-    values.resize(block.num_values());
-    rows.resize(block.num_rows());
-    CHECK(block.values->Evaluate(Pointers(block.variables).data(), values.data(),
-                                 nullptr));
-    ConstraintRows(block.kind, block.num_values(), values.data(), block.lower.data(),
-                   block.upper.data(), rows.data());
+    const std::vector<double> rows = constraints[k].Rows(Pointers(constraints[k].variables).data());
     blocks_->penalties[k].UpdateMultipliers(rows.data());
   }
   // Raise the weight of a family whose violation is above its tolerance and
@@ -476,14 +469,8 @@ void GaitProblem::UpdatePenalties(const ConstraintViolations& now,
 ConstraintViolations GaitProblem::Violations() const {
   const int n = options_.num_intervals;
   ConstraintViolations v;
-  std::vector<double> values, rows;
   for (const ConstraintBlock& block : blocks_->transcription.constraints) {
-    values.resize(block.num_values());
-    rows.resize(block.num_rows());
-    CHECK(block.values->Evaluate(Pointers(block.variables).data(), values.data(),
-                                 nullptr));
-    ConstraintRows(block.kind, block.num_values(), values.data(), block.lower.data(),
-                   block.upper.data(), rows.data());
+    const std::vector<double> rows = block.Rows(Pointers(block.variables).data());
     double& worst = v.family[block.family];
     worst = std::max(worst, RowViolation(block.kind, block.num_rows(), rows.data()));
   }

@@ -126,6 +126,13 @@ void MakeVariableBounds(const GaitProblemOptions& o, GaitTranscription* t) {
 
 }  // namespace
 
+std::vector<double> ConstraintBlock::Rows(const double* const* parameters) const {
+  std::vector<double> v(num_values()), c(num_rows());
+  CHECK(values->Evaluate(parameters, v.data(), nullptr));
+  ConstraintRows(kind, num_values(), v.data(), lower.data(), upper.data(), c.data());
+  return c;
+}
+
 GaitTranscription TranscribeGaitProblem(const BipedModel& model,
                                         const GaitProblemOptions& options) {
   GaitTranscription t;

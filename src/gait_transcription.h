@@ -65,6 +65,8 @@ struct ConstraintBlock {
 
   int num_values() const { return static_cast<int>(lower.size()); }
   int num_rows() const { return NumConstraintRows(kind, num_values()); }
+  // The rows c(x) (residuals/constraint.h) at the variables' values.
+  std::vector<double> Rows(const double* const* parameters) const;
 };
 
 // A box on a decision variable that every solver imposes as bounds (eq. 19,

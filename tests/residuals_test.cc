@@ -174,13 +174,17 @@ struct SwingFootHeightCase {
   static Blocks Point(RandomPoint& r) { return {r.Q()}; }
 };
 
+// A cost term's weight w_j(T) at a random node (eq. 15).
+NodeWeight RandomNodeWeight(RandomPoint& r) {
+  return NodeWeight(static_cast<int>(r.Uniform(0, kN)), kN, std::exp(-1.0),
+                    NodeWeight::Horizon::kInfinite);
+}
+
 struct TorqueCostCase {
   using Functor = TorqueCost;
   static constexpr const char* kName = "TorqueCost";
   static Functor Make(RandomPoint& r) {
-    return Functor(NodeWeight(static_cast<int>(r.Uniform(0, kN)), kN, std::exp(-1.0),
-                              NodeWeight::Horizon::kInfinite),
-                   1e-4);
+    return Functor(RandomNodeWeight(r), 1e-4);
   }
   static Blocks Point(RandomPoint& r) { return {r.U(), {r.Duration()}}; }
 };
@@ -189,10 +193,7 @@ struct SpeedCostCase {
   using Functor = SpeedCost;
   static constexpr const char* kName = "SpeedCost";
   static Functor Make(RandomPoint& r) {
-    return Functor(&DynamicsCase::Model(), kN,
-                   NodeWeight(static_cast<int>(r.Uniform(0, kN)), kN, std::exp(-1.0),
-                              NodeWeight::Horizon::kInfinite),
-                   100.0, 0.5);
+    return Functor(&DynamicsCase::Model(), kN, RandomNodeWeight(r), 100.0, 0.5);
   }
   static Blocks Point(RandomPoint& r) {
     Blocks b = r.Stencil(0.05);
@@ -205,10 +206,7 @@ struct FrictionCostCase {
   using Functor = FrictionCost;
   static constexpr const char* kName = "FrictionCost";
   static Functor Make(RandomPoint& r) {
-    return Functor(&DynamicsCase::Model(), kN,
-                   NodeWeight(static_cast<int>(r.Uniform(0, kN)), kN, std::exp(-1.0),
-                              NodeWeight::Horizon::kInfinite),
-                   1e-6);
+    return Functor(&DynamicsCase::Model(), kN, RandomNodeWeight(r), 1e-6);
   }
   static Blocks Point(RandomPoint& r) { return SpeedCostCase::Point(r); }
 };
@@ -373,7 +371,7 @@ std::set<std::string> CaseNames(::testing::Types<Cases...>) {
 // declares kNumResiduals (Ceres' functor interface).
 TEST(FunctorListTest, NamesEveryFunctorOfResiduals) {
   const std::set<std::string> listed = CaseNames(AllFunctors());
-  const std::regex class_declaration(R"(^class (\w+) \{)");
+  const std::regex class_declaration(R"(^class (\w+)\b[^{;]*\{)");
   std::set<std::string> declared;
   for (const auto& entry :
        std::filesystem::directory_iterator(std::string(BIPED_SOURCE_DIR) + "/residuals")) {
