@@ -64,10 +64,10 @@ class RandomPoint {
   }
   double Duration() { return Uniform(0.5, 1.0); }
   double Uniform(double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng_); }
-  // Stencil q(j-1), q(j), q(j+1).
-  Blocks Stencil(double step) {
+  // The stencil q(j-1), q(j), q(j+1) and T.
+  Blocks StencilAndDuration(double step) {
     const auto q = Q();
-    return {Near(q, step), q, Near(q, step)};
+    return {Near(q, step), q, Near(q, step), {Duration()}};
   }
 
  private:
@@ -114,9 +114,8 @@ struct DynamicsCase {
   static constexpr const char* kName = "DynamicsConstraint";
   static Functor Make(RandomPoint&) { return Functor(&Model(), kN); }
   static Blocks Point(RandomPoint& r) {
-    Blocks b = r.Stencil(0.05);
-    b.push_back(r.U());
-    b.push_back({r.Duration()});
+    Blocks b = r.StencilAndDuration(0.05);
+    b.insert(b.begin() + 3, r.U());  // q(j-1), q(j), q(j+1), u(j), T
     return b;
   }
   static const BipedModel& Model() {
@@ -147,11 +146,7 @@ struct JointRateCase {
                    b.qd_min, b.qd_max);
   }
   // Steps of up to 0.1 rad over dt = T / 50: some rates leave the box.
-  static Blocks Point(RandomPoint& r) {
-    Blocks b = r.Stencil(0.1);
-    b.push_back({r.Duration()});
-    return b;
-  }
+  static Blocks Point(RandomPoint& r) { return r.StencilAndDuration(0.1); }
 };
 
 struct BoxCase {
@@ -195,11 +190,7 @@ struct SpeedCostCase {
   static Functor Make(RandomPoint& r) {
     return Functor(&DynamicsCase::Model(), kN, RandomNodeWeight(r), 100.0, 0.5);
   }
-  static Blocks Point(RandomPoint& r) {
-    Blocks b = r.Stencil(0.05);
-    b.push_back({r.Duration()});
-    return b;
-  }
+  static Blocks Point(RandomPoint& r) { return r.StencilAndDuration(0.05); }
 };
 
 struct FrictionCostCase {
