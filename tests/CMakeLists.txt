@@ -35,7 +35,7 @@ if(TARGET biped_ipopt)
   target_link_libraries(ipopt_gait_nlp_test PRIVATE biped_ipopt)
 endif()
 
-# The reproduction report's scripts (tools/make_report.py on small inputs, the
+# The reproduction report's scripts (tools/experiments/make_report.py on small inputs, the
 # experiments' limit search, the plots' kinematics against inspect_model), under
 # Debian's interpreter as the scripts' shebangs.
 add_test(NAME report_test
