@@ -47,10 +47,10 @@ add_library(biped
   src/simulation_output.cc
   src/simulator.cc
 )
-target_include_directories(biped PUBLIC
-  ${PROJECT_SOURCE_DIR}/include
-  ${PROJECT_SOURCE_DIR})  # residuals/ is included as "residuals/..."
-target_link_libraries(biped PUBLIC Ceres::ceres Eigen3::Eigen glog::glog gflags)
+target_include_directories(biped
+  PUBLIC ${PROJECT_SOURCE_DIR}/include
+  PRIVATE ${PROJECT_SOURCE_DIR})  # residuals/ is included as "residuals/..."
+target_link_libraries(biped PUBLIC Ceres::ceres Eigen3::Eigen glog::glog)
 target_compile_options(biped PRIVATE ${BIPED_WARNINGS})
 
 # IPOPT is optional: only the solver comparison (tools/bench_ipopt and its
@@ -63,6 +63,7 @@ if(IPOPT_FOUND)
   message(STATUS "IPOPT ${IPOPT_VERSION} found: building biped_ipopt, bench_ipopt and its test")
   add_library(biped_ipopt src/ipopt_gait_nlp.cc)
   target_link_libraries(biped_ipopt PUBLIC biped PkgConfig::IPOPT)
+  target_include_directories(biped_ipopt PRIVATE ${PROJECT_SOURCE_DIR})  # residuals/
   target_compile_options(biped_ipopt PRIVATE ${BIPED_WARNINGS})
 else()
   message(STATUS "IPOPT not found (Debian: coinor-libipopt-dev): bench_ipopt is not built")

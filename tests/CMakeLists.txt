@@ -1,7 +1,9 @@
 include(GoogleTest)
 
 add_library(biped_test_support INTERFACE)
-target_include_directories(biped_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+# The source root: tests check the residuals/ functors directly.
+target_include_directories(biped_test_support INTERFACE
+  ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
 target_link_libraries(biped_test_support INTERFACE biped GTest::gtest GTest::gtest_main)
 
 function(biped_add_test name)

@@ -1,7 +1,7 @@
 # Helpers shared by the command-line tools.
 add_library(biped_tool_common STATIC tool_common.cc)
 target_include_directories(biped_tool_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(biped_tool_common PUBLIC biped)
+target_link_libraries(biped_tool_common PUBLIC biped gflags)  # the library itself has no flags
 target_compile_options(biped_tool_common PRIVATE ${BIPED_WARNINGS})
 
 function(biped_add_tool name)
@@ -13,5 +13,8 @@ endfunction()
 biped_add_tool(inspect_model)
 biped_add_tool(optimize_gait)
 biped_add_tool(simulate)
+# NOTE: biped/rhc_controller.h still includes residuals/ (until the RHC hides
+# its residual types behind a pimpl); then this line goes.
+target_include_directories(simulate PRIVATE ${PROJECT_SOURCE_DIR})
 
 add_subdirectory(bench)

@@ -13,6 +13,7 @@ if(BIPED_BUILD_BENCHMARKS)
     function(biped_add_benchmark name)
       add_executable(${name} ${name}.cc)
       target_link_libraries(${name} PRIVATE biped benchmark::benchmark)
+      target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})  # "tests/...", "residuals/..."
       target_compile_options(${name} PRIVATE ${BIPED_WARNINGS})
     endfunction()
     biped_add_benchmark(bench_model)
