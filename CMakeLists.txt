@@ -10,6 +10,9 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
 option(BIPED_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(BIPED_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(BIPED_BUILD_BENCHMARKS "Build the Google Benchmark binaries in tools/ (needs libbenchmark-dev)" ON)
@@ -47,10 +50,15 @@ add_library(biped
   src/simulation_output.cc
   src/simulator.cc
 )
+add_library(biped::biped ALIAS biped)
 target_include_directories(biped
-  PUBLIC ${PROJECT_SOURCE_DIR}/include
-  PRIVATE ${PROJECT_SOURCE_DIR})  # residuals/ is included as "residuals/..."
+  PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE
+    ${PROJECT_SOURCE_DIR})  # residuals/ is included as "residuals/..."
 target_link_libraries(biped PUBLIC Ceres::ceres Eigen3::Eigen glog::glog)
+target_compile_features(biped PUBLIC cxx_std_17)
 target_compile_options(biped PRIVATE ${BIPED_WARNINGS})
 
 # IPOPT is optional: only the solver comparison (tools/bench_ipopt and its
@@ -68,6 +76,27 @@ if(IPOPT_FOUND)
 else()
   message(STATUS "IPOPT not found (Debian: coinor-libipopt-dev): bench_ipopt is not built")
 endif()
+
+# The package: find_package(biped) and biped::biped from another CMake project
+# (examples/consumer).  The IPOPT comparison and the tools are not installed.
+install(TARGETS biped EXPORT bipedTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/biped DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+  FILES_MATCHING PATTERN "*.h"
+  PATTERN "ipopt_gait_nlp.h" EXCLUDE)  # belongs to biped_ipopt
+set(BIPED_CONFIG_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/biped)
+install(EXPORT bipedTargets NAMESPACE biped:: DESTINATION ${BIPED_CONFIG_DIR})
+configure_package_config_file(cmake/bipedConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/bipedConfig.cmake
+  INSTALL_DESTINATION ${BIPED_CONFIG_DIR})
+# 0.x: a new minor version may break the interface.
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/bipedConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/bipedConfig.cmake
+              ${PROJECT_BINARY_DIR}/bipedConfigVersion.cmake
+        DESTINATION ${BIPED_CONFIG_DIR})
 
 add_subdirectory(tools)
 
