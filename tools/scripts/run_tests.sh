@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The test command of the README (and of CI): installs what is missing,
-# builds in Release, runs the whole suite; then builds the suite again with
-# AddressSanitizer and UndefinedBehaviorSanitizer and runs it once more.
+# builds in Release, runs the whole suite, installs the library and builds and
+# runs examples/consumer against the installed package; then builds the suite
+# again with AddressSanitizer and UndefinedBehaviorSanitizer and runs it once
+# more.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 "$root/tools/scripts/install_deps.sh"
@@ -9,6 +11,15 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 echo "== Release build and tests" >&2
 BUILD_DIR="$root/build" "$root/tools/scripts/build.sh"
 (cd "$root/build" && ctest --output-on-failure -j"$(nproc)")
+
+echo "== The installed package, used by another CMake project (examples/consumer)" >&2
+prefix="$root/build/install"
+consumer_build="$root/build/consumer"
+rm -rf "$prefix" "$consumer_build"
+cmake --install "$root/build" --prefix "$prefix" >/dev/null
+cmake -S "$root/examples/consumer" -B "$consumer_build" -DCMAKE_PREFIX_PATH="$prefix" >/dev/null
+cmake --build "$consumer_build"
+"$consumer_build/biped_consumer"
 
 echo "== AddressSanitizer + UndefinedBehaviorSanitizer build and tests" >&2
 BUILD_DIR="$root/build-sanitize" "$root/tools/scripts/build.sh" -DBIPED_SANITIZE=ON \
