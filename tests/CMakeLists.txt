@@ -1,4 +1,6 @@
 include(GoogleTest)
+# The tests read the tools' JSON with an independent, standard parser.
+find_package(nlohmann_json 3 REQUIRED)
 
 add_library(biped_test_support INTERFACE)
 # The source root: tests check the residuals/ functors directly.
@@ -30,6 +32,9 @@ biped_add_test(inspect_model_test)
 biped_add_test(simulator_test)
 biped_add_test(pd_controller_test)
 biped_add_test(simulate_tool_test)
+foreach(test io_test inspect_model_test simulate_tool_test)
+  target_link_libraries(${test} PRIVATE nlohmann_json::nlohmann_json)
+endforeach()
 add_dependencies(simulate_tool_test simulate)
 add_dependencies(inspect_model_test inspect_model)
 if(TARGET biped_ipopt)

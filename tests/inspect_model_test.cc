@@ -6,14 +6,13 @@
 
 #include "biped/model.h"
 #include "gtest/gtest.h"
-#include "json_lite.h"
+#include "nlohmann/json.hpp"
 #include "tool_runner.h"
 
 namespace biped {
 namespace {
 
-using testing::Json;
-using testing::ParseJson;
+using nlohmann::json;
 using testing::RunTool;
 
 TEST(InspectModelTest, PrintsTheModelAsOneLineOfJson) {
@@ -21,35 +20,36 @@ TEST(InspectModelTest, PrintsTheModelAsOneLineOfJson) {
                          "--q=0.1,-0.2,0.1,-0.3,0.2 --qd=0.5,0,0,1,0 --u=0,10,0,0,0 --fx_hip=5");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(testing::CountLines(r.out), 1);
-  const Json j = ParseJson(r.out);
+  const json j = json::parse(r.out);
   const BipedModel model;
   const Vec5<double> q(0.1, -0.2, 0.1, -0.3, 0.2), qd(0.5, 0, 0, 1, 0), u(0, 10, 0, 0, 0);
   const Mat5<double> M = model.MassMatrix(q);
-  for (int i = 0; i < 5; ++i) {
-    for (int k = 0; k < 5; ++k) EXPECT_EQ(j["M"][i][k].number, M(i, k));  // 17 digits
+  for (int i = 0; i < 5; ++i) {  // 17 digits: exact
+    for (int k = 0; k < 5; ++k) EXPECT_EQ(j.at("M").at(i).at(k).get<double>(), M(i, k));
   }
   const Vec5<double> qdd = model.ForwardDynamics(q, qd, u, Vec2<double>(5, 0));
-  for (int i = 0; i < 5; ++i) EXPECT_EQ(j["qdd"][i].number, qdd(i));
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(j.at("qdd").at(i).get<double>(), qdd(i));
   const ImpactResult<double> imp = model.Impact(q, qd);
-  for (int i = 0; i < 5; ++i) EXPECT_EQ(j["impact_qd_plus"][i].number, imp.qd_plus(i));
-  EXPECT_EQ(j["impulse"][1].number, imp.impulse(1));
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(j.at("impact_qd_plus").at(i).get<double>(), imp.qd_plus(i));
+  EXPECT_EQ(j.at("impulse").at(1).get<double>(), imp.impulse(1));
   for (const char* key : {"h", "swing_foot", "hip", "grf", "impact_q_plus", "kinematics"}) {
-    EXPECT_TRUE(j.Has(key)) << key;
+    EXPECT_TRUE(j.contains(key)) << key;
   }
 }
 
 TEST(InspectModelTest, DefaultIsThePaperPreImpactPostureOnTheGround) {
   const auto r = RunTool("inspect_model", "--q=qf");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const Json j = ParseJson(r.out);
-  EXPECT_LT(std::abs(j["swing_foot"][1].number), 1e-12);
-  EXPECT_NEAR(j["swing_foot"][0].number, 0.431943, 1e-6);
+  const json j = json::parse(r.out);
+  EXPECT_LT(std::abs(j.at("swing_foot").at(1).get<double>()), 1e-12);
+  EXPECT_NEAR(j.at("swing_foot").at(0).get<double>(), 0.431943, 1e-6);
 }
 
 TEST(InspectModelTest, TorsoMassScaleChangesTheWeight) {
   const auto r = RunTool("inspect_model", "--q=zero --torso_mass_scale=1.5");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NEAR(ParseJson(r.out)["grf"][1].number, (75.0 + 2 * 5.68 + 2 * 6.9) * 9.81, 1e-9);
+  EXPECT_NEAR(json::parse(r.out).at("grf").at(1).get<double>(), (75.0 + 2 * 5.68 + 2 * 6.9) * 9.81,
+              1e-9);
 }
 
 struct BadInput {

@@ -8,7 +8,7 @@
 #include <sstream>
 
 #include "gtest/gtest.h"
-#include "json_lite.h"
+#include "nlohmann/json.hpp"
 
 namespace biped {
 namespace {
@@ -36,14 +36,14 @@ TEST(IoTest, JsonWriterWritesParsableNestedValues) {
       .Key("b").Value(true)
       .Key("list").BeginArray().Value(1).Value(2).EndArray()
       .EndObject();
-  const testing::Json j = testing::ParseJson(w.str());
-  EXPECT_EQ(j["a"].number, 1.5);
-  EXPECT_EQ(j["m"][1][0].number, 3.0);
-  EXPECT_EQ(j["v"].Numbers(), (std::vector<double>{1, 2, 3}));
-  EXPECT_EQ(j["s"].string, "x\"y");
-  EXPECT_EQ(j["nan"].type, testing::Json::Type::kNull);
-  EXPECT_TRUE(j["b"].boolean);
-  EXPECT_EQ(j["list"].size(), 2u);
+  const nlohmann::json j = nlohmann::json::parse(w.str());
+  EXPECT_EQ(j.at("a").get<double>(), 1.5);
+  EXPECT_EQ(j.at("m").at(1).at(0).get<double>(), 3.0);
+  EXPECT_EQ(j.at("v").get<std::vector<double>>(), (std::vector<double>{1, 2, 3}));
+  EXPECT_EQ(j.at("s").get<std::string>(), "x\"y");
+  EXPECT_TRUE(j.at("nan").is_null());
+  EXPECT_TRUE(j.at("b").get<bool>());
+  EXPECT_EQ(j.at("list").size(), 2u);
 }
 
 TEST(IoTest, AtomicWriteReplacesTheFileOrLeavesItAlone) {

@@ -11,15 +11,14 @@
 #include "biped/gait.h"
 #include "biped/io.h"
 #include "gtest/gtest.h"
-#include "json_lite.h"
+#include "nlohmann/json.hpp"
 #include "test_gait.h"
 #include "tool_runner.h"
 
 namespace biped {
 namespace {
 
-using testing::Json;
-using testing::ParseJson;
+using nlohmann::json;
 using testing::RunTool;
 
 std::string TempPath(const std::string& name) {
@@ -83,21 +82,21 @@ TEST_F(SimulateToolTest, WritesTheTimeSeriesAndTheSummary) {
   // The summary file is what stdout says.
   const std::string summary_text = testing::ReadFile(json_path_);
   EXPECT_EQ(summary_text, r.out);
-  const Json summary = ParseJson(summary_text);
-  EXPECT_FALSE(summary["fell"].boolean);
-  EXPECT_EQ(summary["fall_reason"].type, Json::Type::kNull);
-  EXPECT_EQ(summary["fall_time"].type, Json::Type::kNull);
-  EXPECT_EQ(summary["duration"].number, 2.0);
-  const int steps = static_cast<int>(summary["steps"].number);
+  const json summary = json::parse(summary_text);
+  EXPECT_FALSE(summary.at("fell").get<bool>());
+  EXPECT_TRUE(summary.at("fall_reason").is_null());
+  EXPECT_TRUE(summary.at("fall_time").is_null());
+  EXPECT_EQ(summary.at("duration").get<double>(), 2.0);
+  const int steps = summary.at("steps").get<int>();
   EXPECT_GE(steps, 2);
-  EXPECT_EQ(summary["poincare_error"].size(), static_cast<size_t>(steps));
+  EXPECT_EQ(summary.at("poincare_error").size(), static_cast<size_t>(steps));
   for (const char* key : {"median", "p99", "max"}) {
-    EXPECT_EQ(summary["solve_us"][key].type, Json::Type::kNumber) << key;
+    EXPECT_TRUE(summary.at("solve_us").at(key).is_number()) << key;
   }
   for (const char* key : {"mean_speed_last_2s", "max_abs_xcop", "max_friction_ratio"}) {
-    EXPECT_EQ(summary[key].type, Json::Type::kNumber) << key;
+    EXPECT_TRUE(summary.at(key).is_number()) << key;
   }
-  EXPECT_EQ(summary["controller"].string, "pd");
+  EXPECT_EQ(summary.at("controller").get<std::string>(), "pd");
 
   const Csv csv = ParseCsv(testing::ReadFile(csv_path_));
   const std::vector<std::string> required = {
@@ -116,7 +115,7 @@ TEST_F(SimulateToolTest, WritesTheTimeSeriesAndTheSummary) {
     integral += uu * (csv.Number(i + 1, "t") - csv.Number(i, "t"));
   }
   EXPECT_GT(integral, 100.0);
-  EXPECT_NEAR(summary["sum_sq_torque"].number, integral, 1e-12 * integral);
+  EXPECT_NEAR(summary.at("sum_sq_torque").get<double>(), integral, 1e-12 * integral);
   // The stance leg alternates L, R, L... at the impacts; hip_x keeps growing
   // in the world while hip_x_rel starts again from behind the ankle.
   int switches = 0;
@@ -135,32 +134,33 @@ TEST_F(SimulateToolTest, DefaultsAreTheConventions) {
   // Everything but the controller at its default (rhc does not exist yet).
   const auto r = RunTool("simulate", "--controller=pd --gait=" + gait_path_);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const Json summary = ParseJson(r.out);
-  const Json& o = summary["options"];
-  EXPECT_EQ(o["duration_s"].number, 6.0);
-  EXPECT_EQ(o["impulse_ns"].number, 0.0);
-  EXPECT_EQ(o["impulse_time_s"].number, 2.21);
-  EXPECT_EQ(o["impulse_duration_s"].number, 0.01);
-  EXPECT_EQ(o["torso_mass_scale"].number, 1.0);
-  EXPECT_EQ(o["control_period_s"].number, 0.01);
-  EXPECT_EQ(summary["start"].string, "gait");
-  EXPECT_EQ(summary["pd_kp"].number, 1000.0);
-  EXPECT_EQ(summary["pd_kd"].number, 10.0);
+  const json summary = json::parse(r.out);
+  const json& o = summary.at("options");
+  EXPECT_EQ(o.at("duration_s").get<double>(), 6.0);
+  EXPECT_EQ(o.at("impulse_ns").get<double>(), 0.0);
+  EXPECT_EQ(o.at("impulse_time_s").get<double>(), 2.21);
+  EXPECT_EQ(o.at("impulse_duration_s").get<double>(), 0.01);
+  EXPECT_EQ(o.at("torso_mass_scale").get<double>(), 1.0);
+  EXPECT_EQ(o.at("control_period_s").get<double>(), 0.01);
+  EXPECT_EQ(summary.at("start").get<std::string>(), "gait");
+  EXPECT_EQ(summary.at("pd_kp").get<double>(), 1000.0);
+  EXPECT_EQ(summary.at("pd_kd").get<double>(), 10.0);
 }
 
 TEST_F(SimulateToolTest, RhcIsTheDefaultAndReportsItsSolves) {
   const auto r = RunTool("simulate", "--duration_s=0.3 --gait=" + gait_path_ + Outputs());
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const Json summary = ParseJson(testing::ReadFile(json_path_));
-  EXPECT_EQ(summary["controller"].string, "rhc");
-  EXPECT_GT(summary["solve_us"]["median"].number, 0.0);
-  EXPECT_GE(summary["solve_us"]["p99"].number, summary["solve_us"]["median"].number);
-  EXPECT_GE(summary["solve_us"]["max"].number, summary["solve_us"]["p99"].number);
-  EXPECT_TRUE(summary.Has("rhc_max_dynamics_defect_nm"));
-  EXPECT_EQ(summary["rhc_failed_solves"].number, 0.0);
-  EXPECT_EQ(summary["rhc_iteration_limit_hits"].number, 0.0);
-  EXPECT_EQ(summary["rhc_torque_bounds"].string, "penalty");
-  EXPECT_TRUE(summary.Has("rhc_max_torque_bound_violation_nm"));
+  const json summary = json::parse(testing::ReadFile(json_path_));
+  EXPECT_EQ(summary.at("controller").get<std::string>(), "rhc");
+  const json& solve_us = summary.at("solve_us");
+  EXPECT_GT(solve_us.at("median").get<double>(), 0.0);
+  EXPECT_GE(solve_us.at("p99").get<double>(), solve_us.at("median").get<double>());
+  EXPECT_GE(solve_us.at("max").get<double>(), solve_us.at("p99").get<double>());
+  EXPECT_TRUE(summary.contains("rhc_max_dynamics_defect_nm"));
+  EXPECT_EQ(summary.at("rhc_failed_solves").get<double>(), 0.0);
+  EXPECT_EQ(summary.at("rhc_iteration_limit_hits").get<double>(), 0.0);
+  EXPECT_EQ(summary.at("rhc_torque_bounds").get<std::string>(), "penalty");
+  EXPECT_TRUE(summary.contains("rhc_max_torque_bound_violation_nm"));
 }
 
 TEST_F(SimulateToolTest, RhcSettingIsValidated) {
@@ -177,14 +177,14 @@ TEST_F(SimulateToolTest, AFallIsAResultWithItsReason) {
   const auto r = RunTool("simulate", "--controller=pd --pd_kp=0 --pd_kd=0 --gait=" + gait_path_ +
                                          Outputs());
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const Json summary = ParseJson(testing::ReadFile(json_path_));
-  EXPECT_TRUE(summary["fell"].boolean);
-  EXPECT_EQ(summary["fall_reason"].type, Json::Type::kString);
-  EXPECT_FALSE(summary["fall_reason"].string.empty());
-  EXPECT_LT(summary["fall_time"].number, 6.0);
-  EXPECT_EQ(summary["duration"].number, summary["fall_time"].number);
+  const json summary = json::parse(testing::ReadFile(json_path_));
+  EXPECT_TRUE(summary.at("fell").get<bool>());
+  EXPECT_TRUE(summary.at("fall_reason").is_string());
+  EXPECT_FALSE(summary.at("fall_reason").get<std::string>().empty());
+  EXPECT_LT(summary.at("fall_time").get<double>(), 6.0);
+  EXPECT_EQ(summary.at("duration").get<double>(), summary.at("fall_time").get<double>());
   const Csv csv = ParseCsv(testing::ReadFile(csv_path_));
-  EXPECT_EQ(csv.Number(csv.rows.size() - 1, "t"), summary["fall_time"].number);
+  EXPECT_EQ(csv.Number(csv.rows.size() - 1, "t"), summary.at("fall_time").get<double>());
 }
 
 TEST_F(SimulateToolTest, StartsFromRestWhenAsked) {
