@@ -3,6 +3,7 @@
 // (N = 10 instead of the paper's 50, so that it takes well under a second).
 // Exits non-zero if the optimization did not meet its tolerances.
 #include <iostream>
+#include <optional>
 
 #include "biped/gait_problem.h"
 #include "biped/model.h"

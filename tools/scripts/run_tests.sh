@@ -26,4 +26,4 @@ BUILD_DIR="$root/build-sanitize" "$root/tools/scripts/build.sh" -DBIPED_SANITIZE
   -DBIPED_BUILD_BENCHMARKS=OFF
 (cd "$root/build-sanitize" && ASAN_OPTIONS=detect_leaks=1 \
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  ctest --output-on-failure -j"$(nproc)" -LE no_sanitize)
+  ctest --output-on-failure -j"$(nproc)")
