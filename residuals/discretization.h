@@ -105,6 +105,16 @@ class NodeWeight {
   Horizon horizon_;
 };
 
+// The factor sqrt(w w_j(T)) of a weighted cost term's residual; exactly 0,
+// with a zero derivative, for a weight w = 0 (where sqrt has no derivative:
+// a Jet would carry inf * 0).
+template <typename T>
+T SqrtWeight(double w, const NodeWeight& node_weight, const T& duration) {
+  using std::sqrt;
+  if (w == 0.0) return T(0.0);
+  return sqrt(w * node_weight(duration));
+}
+
 }  // namespace biped
 
 #endif  // BIPED_RESIDUALS_DISCRETIZATION_H_

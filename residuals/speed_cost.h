@@ -30,11 +30,10 @@ class SpeedCost {
   template <typename T>
   bool operator()(const T* q_prev, const T* q, const T* q_next, const T* duration,
                   T* residual) const {
-    using std::sqrt;
     const T dt = duration[0] / double(num_intervals_);
     const Vec5<T> qd = CentralVelocity(q_prev, q_next, dt);
     const T v = model_->Velocity(Point::kHip, ToVec5(q), qd)(0);
-    residual[0] = sqrt(wv_ * weight_(duration[0])) * (v - vd_);
+    residual[0] = SqrtWeight(wv_, weight_, duration[0]) * (v - vd_);
     return true;
   }
 

@@ -26,8 +26,7 @@ class TorqueCost {
 
   template <typename T>
   bool operator()(const T* u, const T* duration, T* residual) const {
-    using std::sqrt;
-    const T scale = sqrt(wu_ * weight_(duration[0]));
+    const T scale = SqrtWeight(wu_, weight_, duration[0]);
     for (int i = 0; i < kNumJoints; ++i) residual[i] = scale * u[i];
     return true;
   }

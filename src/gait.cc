@@ -5,9 +5,9 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
 #include <limits>
 #include <sstream>
+#include <tuple>
 
 #include "biped/io.h"
 #include "glog/logging.h"
@@ -17,6 +17,16 @@ namespace {
 
 constexpr const char* kRequiredKeys[] = {"T", "N", "vd", "cost"};
 
+// What a gait file may hold (docs/conventions.md), each bound far beyond any
+// gait of this robot and far inside what the model evaluates finitely:
+constexpr size_t kMaxFileBytes = 10 << 20;  // N = 2000 takes ~1 MB
+constexpr int kMaxIntervals = 2000;         // GaitProblemOptions' bound
+constexpr double kMaxDuration_s = 100.0;    // ditto
+constexpr double kMaxAngle_rad = 2.0 * M_PI;
+constexpr double kMaxRate_radps = 1e3;
+constexpr double kMaxAcceleration_radps2 = 1e6;
+constexpr double kMaxTorque_nm = 1e5;
+
 // Column names of the node rows: t, then q, qd, qdd and u, five each.
 std::vector<std::string> ColumnNames() {
   std::vector<std::string> names = {"t"};
@@ -24,14 +34,6 @@ std::vector<std::string> ColumnNames() {
     for (int i = 1; i <= kNumJoints; ++i) names.push_back(stem + std::to_string(i));
   }
   return names;
-}
-
-bool ParseNumber(const std::string& text, double* value) {
-  const char* begin = text.c_str();
-  char* end = nullptr;
-  errno = 0;
-  *value = std::strtod(begin, &end);
-  return end != begin && *end == '\0' && errno != ERANGE && std::isfinite(*value);
 }
 
 std::vector<std::string> SplitCsv(const std::string& line) {
@@ -101,13 +103,14 @@ bool ParseGait(const std::string& text, const std::string& name, Gait* gait,
     if (line.empty()) continue;
     if (line[0] == '#') {
       if (have_columns) return fail("header line after the column names");
-      const std::string body = line.substr(line.find_first_not_of("# "));
+      const size_t key_start = line.find_first_not_of("# ");
+      const std::string body = key_start == std::string::npos ? "" : line.substr(key_start);
       const size_t eq = body.find('=');
       if (eq == std::string::npos || eq == 0) return fail("expected '# key=value'");
       const std::string key = body.substr(0, eq), value = body.substr(eq + 1);
       gait->header.emplace_back(key, value);
       double number;
-      if (ParseNumber(value, &number)) values[key] = number;
+      if (ParseFiniteNumber(value, &number)) values[key] = number;
       continue;
     }
     if (!have_columns) {
@@ -120,13 +123,20 @@ bool ParseGait(const std::string& text, const std::string& name, Gait* gait,
       gait->vd = values["vd"];
       gait->cost = values["cost"];
       const double n = values["N"];
-      if (!(gait->T > 0)) return fail("T must be > 0");
-      if (n != std::floor(n) || n < 2 || n > 1e6) return fail("N must be an integer >= 2");
+      if (!(gait->T > 0 && gait->T <= kMaxDuration_s)) {
+        return fail("T must be in (0, " + FormatShort(kMaxDuration_s) + "] s");
+      }
+      if (n != std::floor(n) || n < 2 || n > kMaxIntervals) {
+        return fail("N must be an integer in [2, " + std::to_string(kMaxIntervals) + "]");
+      }
       gait->N = static_cast<int>(n);
       const std::vector<std::string> header = SplitCsv(line);
       row_width = header.size();
       column_of.assign(names.size(), -1);
       for (size_t c = 0; c < header.size(); ++c) {
+        if (std::find(header.begin(), header.begin() + c, header[c]) != header.begin() + c) {
+          return fail("column '" + header[c] + "' appears twice");
+        }
         const auto it = std::find(names.begin(), names.end(), header[c]);
         if (it != names.end()) column_of[it - names.begin()] = static_cast<int>(c);
       }
@@ -143,9 +153,12 @@ bool ParseGait(const std::string& text, const std::string& name, Gait* gait,
     }
     std::vector<double> row(names.size());
     for (size_t k = 0; k < names.size(); ++k) {
-      if (!ParseNumber(fields[column_of[k]], &row[k])) {
-        return fail("column '" + names[k] + "': '" + fields[column_of[k]] +
-                    "' is not a finite number");
+      const std::string& field = fields[column_of[k]];
+      if (field.find('\0') != std::string::npos) {
+        return fail("column '" + names[k] + "': a NUL byte inside the number");
+      }
+      if (!ParseFiniteNumber(field, &row[k])) {
+        return fail("column '" + names[k] + "': '" + field + "' is not a finite number");
       }
     }
     if (static_cast<int>(gait->nodes.size()) > gait->N) {
@@ -158,6 +171,20 @@ bool ParseGait(const std::string& text, const std::string& name, Gait* gait,
       node.qd(i) = row[6 + i];
       node.qdd(i) = row[11 + i];
       node.u(i) = row[16 + i];
+    }
+    for (const auto& [stem, values, bound, unit] :
+         {std::tuple<const char*, const Vec5<double>*, double, const char*>{
+              "q", &node.q, kMaxAngle_rad, "rad"},
+          {"qd", &node.qd, kMaxRate_radps, "rad/s"},
+          {"qdd", &node.qdd, kMaxAcceleration_radps2, "rad/s^2"},
+          {"u", &node.u, kMaxTorque_nm, "N*m"}}) {
+      for (int i = 0; i < kNumJoints; ++i) {
+        if (std::abs((*values)(i)) > bound) {
+          return fail("column '" + std::string(stem) + std::to_string(i + 1) + "': " +
+                      FormatShort((*values)(i)) + " is beyond +-" + FormatShort(bound) + " " +
+                      unit);
+        }
+      }
     }
     const int j = static_cast<int>(gait->nodes.size());
     const double expected_t = j * gait->T / gait->N;
@@ -176,14 +203,12 @@ bool ParseGait(const std::string& text, const std::string& name, Gait* gait,
 }
 
 bool ReadGaitFile(const std::string& path, Gait* gait, std::string* error) {
-  std::ifstream in(path);
-  if (!in) {
-    *error = path + ":0: cannot open: " + std::strerror(errno);
+  std::string text;
+  if (!ReadRegularFile(path, kMaxFileBytes, &text, error)) {
+    *error = path + ":0: " + error->substr(path.size() + 2);
     return false;
   }
-  std::stringstream text;
-  text << in.rdbuf();
-  return ParseGait(text.str(), path, gait, error);
+  return ParseGait(text, path, gait, error);
 }
 
 std::string FormatGait(const Gait& gait) {

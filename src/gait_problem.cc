@@ -29,6 +29,10 @@ constexpr double kMaxDuration_s = 100.0;
 constexpr int kMaxStages = 1000;
 constexpr int kMaxIterationsPerStage = 100000;
 constexpr int kMaxThreads = 256;
+// The torque term is what makes the torques unique along the dynamics
+// constraint's valley: below this weight the continuation stalls (measured,
+// N = 50: wu = 1e-6 converges, 1e-9 and 0 end with violations of ~1e-2).
+constexpr double kMinTorqueWeight = 1e-6;
 
 bool Finite(double v) { return std::isfinite(v); }
 
@@ -48,8 +52,12 @@ std::optional<OptionError> GaitProblemOptions::Validate() const {
     return OptionError{"vd_mps", "must be in (0, " + FormatShort(kMaxSpeed_mps) + "] m/s, got " +
                                      FormatShort(vd_mps)};
   }
-  for (const auto& [field, w] : {std::pair<const char*, double>{"wu", wu}, {"wv", wv},
-                                 {"wr", wr}}) {
+  if (!(Finite(wu) && wu >= kMinTorqueWeight)) {
+    return OptionError{"wu", "must be a finite number >= " + FormatShort(kMinTorqueWeight) +
+                                 " (the torque term makes the torques unique), got " +
+                                 FormatShort(wu)};
+  }
+  for (const auto& [field, w] : {std::pair<const char*, double>{"wv", wv}, {"wr", wr}}) {
     if (!(Finite(w) && w >= 0.0)) {
       return OptionError{field, "must be a finite number >= 0, got " + FormatShort(w)};
     }

@@ -437,10 +437,12 @@ bool Run::IntegrateTo(double t_target) {
   while (t_ < t_target) {
     const double t_begin = t_;
     const double span_in_steps = (t_target - t_begin) / options_.integration_step_s;
-    const int n = std::max(1, static_cast<int>(std::ceil(span_in_steps - kStepCountSlack)));
+    // At most kMaxControlPeriod_s / kMinIntegrationStep_s = 1e8 steps
+    // (ValidateOptions): the count fits a long.
+    const long n = std::max(1L, static_cast<long>(std::ceil(span_in_steps - kStepCountSlack)));
     const double h = (t_target - t_begin) / n;
     bool impact = false;
-    for (int s = 1; s <= n; ++s) {
+    for (long s = 1; s <= n; ++s) {
       const double t_end = s == n ? t_target : t_begin + s * h;
       const double step = t_end - t_;
       RobotState x = Rk4Step(x_, a_, step);
@@ -622,43 +624,85 @@ const char* FallReasonName(FallReason reason) {
   return "unknown";
 }
 
+namespace {
+
+// The options' ranges, each with its reason.
+// A run far beyond a day of walking, or more rows than memory holds
+// comfortably (a row is ~0.4 kB), or more RK4 steps than a half hour of
+// computing, is a typo.
+constexpr double kMaxDuration_s = 1e5;
+constexpr double kMaxRows = 1e7;
+constexpr double kMaxIntegrationSteps = 1e9;
+// Below 0.1 us the RK4 error is round-off; a control period below 10 us or
+// above 10 s is not a sampled controller.
+constexpr double kMinIntegrationStep_s = 1e-7;
+constexpr double kMinControlPeriod_s = 1e-5;
+constexpr double kMaxControlPeriod_s = 10.0;
+// 1000 times the paper's 40 N*s push; the push's length is at least 1 us.
+constexpr double kMaxImpulse_ns = 4e4;
+constexpr double kMinImpulseDuration_s = 1e-6;
+constexpr double kMaxTorsoMassScale = 100.0;
+
+// A check of one option: `ok` or the field and what is valid.
+std::optional<OptionError> Range(bool ok, const char* field, const std::string& valid,
+                                 double value) {
+  if (ok) return std::nullopt;
+  return OptionError{field, "must be " + valid + ", got " + FormatShort(value)};
+}
+
+}  // namespace
+
 std::optional<OptionError> ValidateOptions(const SimulationOptions& o) {
-  auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
-  if (!positive(o.duration_s)) return OptionError{"duration_s", "must be a finite number > 0"};
-  if (!positive(o.control_period_s)) {
-    return OptionError{"control_period_s", "must be a finite number > 0"};
-  }
-  if (!positive(o.integration_step_s) || o.integration_step_s > kMaxIntegrationStep_s) {
-    return OptionError{"integration_step_s",
-                       "must be in (0, " + FormatDouble(kMaxIntegrationStep_s) + "] s"};
-  }
-  if (!std::isfinite(o.impulse_ns)) return OptionError{"impulse_ns", "must be finite"};
-  if (!std::isfinite(o.impulse_time_s) || o.impulse_time_s < 0.0) {
-    return OptionError{"impulse_time_s", "must be a finite number >= 0"};
-  }
-  if (!positive(o.impulse_duration_s)) {
-    return OptionError{"impulse_duration_s", "must be a finite number > 0"};
-  }
-  if (!positive(o.torso_mass_scale)) {
-    return OptionError{"torso_mass_scale", "must be a finite number > 0"};
-  }
-  if (!positive(o.event_time_tolerance_s)) {
-    return OptionError{"event_time_tolerance_s", "must be a finite number > 0"};
-  }
-  if (!(o.fall.friction_mu > 0.0)) {
-    return OptionError{"friction_mu", "must be > 0 (inf: no slip checks)"};
-  }
-  if (!positive(o.fall.min_hip_height_m)) {
-    return OptionError{"min_hip_height_m", "must be a finite number > 0"};
-  }
-  if (!std::isfinite(o.fall.joint_limit_margin_rad) || o.fall.joint_limit_margin_rad < 0.0) {
-    return OptionError{"joint_limit_margin_rad", "must be a finite number >= 0"};
-  }
-  if (!positive(o.fall.arming_height_m)) {
-    return OptionError{"arming_height_m", "must be a finite number > 0"};
-  }
-  if (!std::isfinite(o.fall.scuff_depth_m) || o.fall.scuff_depth_m < 0.0) {
-    return OptionError{"scuff_depth_m", "must be a finite number >= 0"};
+  const FallCriteria& f = o.fall;
+  const std::string max_duration = FormatShort(kMaxDuration_s);
+  for (const std::optional<OptionError>& error : {
+           Range(o.duration_s > 0.0 && o.duration_s <= kMaxDuration_s, "duration_s",
+                 "in (0, " + max_duration + "] s", o.duration_s),
+           Range(o.control_period_s >= kMinControlPeriod_s &&
+                     o.control_period_s <= kMaxControlPeriod_s,
+                 "control_period_s",
+                 "in [" + FormatShort(kMinControlPeriod_s) + ", " +
+                     FormatShort(kMaxControlPeriod_s) + "] s",
+                 o.control_period_s),
+           Range(o.duration_s / o.control_period_s <= kMaxRows, "control_period_s",
+                 "at least duration_s / " + FormatShort(kMaxRows) + " (rows of the time series)",
+                 o.control_period_s),
+           Range(o.integration_step_s >= kMinIntegrationStep_s &&
+                     o.integration_step_s <= kMaxIntegrationStep_s,
+                 "integration_step_s",
+                 "in [" + FormatShort(kMinIntegrationStep_s) + ", " +
+                     FormatShort(kMaxIntegrationStep_s) + "] s",
+                 o.integration_step_s),
+           Range(o.duration_s / o.integration_step_s <= kMaxIntegrationSteps,
+                 "integration_step_s",
+                 "at least duration_s / " + FormatShort(kMaxIntegrationSteps) + " (RK4 steps)",
+                 o.integration_step_s),
+           Range(std::abs(o.impulse_ns) <= kMaxImpulse_ns, "impulse_ns",
+                 "in [-" + FormatShort(kMaxImpulse_ns) + ", " + FormatShort(kMaxImpulse_ns) +
+                     "] N*s",
+                 o.impulse_ns),
+           Range(o.impulse_time_s >= 0.0 && o.impulse_time_s <= kMaxDuration_s, "impulse_time_s",
+                 "in [0, " + max_duration + "] s", o.impulse_time_s),
+           Range(o.impulse_duration_s >= kMinImpulseDuration_s &&
+                     o.impulse_duration_s <= kMaxDuration_s,
+                 "impulse_duration_s",
+                 "in [" + FormatShort(kMinImpulseDuration_s) + ", " + max_duration + "] s",
+                 o.impulse_duration_s),
+           Range(o.torso_mass_scale > 0.0 && o.torso_mass_scale <= kMaxTorsoMassScale,
+                 "torso_mass_scale", "in (0, " + FormatShort(kMaxTorsoMassScale) + "]",
+                 o.torso_mass_scale),
+           Range(o.event_time_tolerance_s >= 1e-15 && o.event_time_tolerance_s <= 1e-3,
+                 "event_time_tolerance_s", "in [1e-15, 1e-3] s", o.event_time_tolerance_s),
+           Range(f.friction_mu > 0.0, "friction_mu", "> 0 (inf: no slip checks)", f.friction_mu),
+           Range(f.min_hip_height_m > 0.0 && f.min_hip_height_m <= 10.0, "min_hip_height_m",
+                 "in (0, 10] m", f.min_hip_height_m),
+           Range(f.joint_limit_margin_rad >= 0.0 && f.joint_limit_margin_rad <= 100.0,
+                 "joint_limit_margin_rad", "in [0, 100] rad", f.joint_limit_margin_rad),
+           Range(f.arming_height_m > 0.0 && f.arming_height_m <= 1.0, "arming_height_m",
+                 "in (0, 1] m", f.arming_height_m),
+           Range(f.scuff_depth_m >= 0.0 && f.scuff_depth_m <= 1.0, "scuff_depth_m",
+                 "in [0, 1] m", f.scuff_depth_m)}) {
+    if (error) return error;
   }
   return std::nullopt;
 }

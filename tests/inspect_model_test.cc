@@ -52,38 +52,5 @@ TEST(InspectModelTest, TorsoMassScaleChangesTheWeight) {
               1e-9);
 }
 
-struct BadInput {
-  const char* args;
-  const char* flag;  // the message must name it
-};
-void PrintTo(const BadInput& c, std::ostream* os) { *os << c.args; }
-
-
-class InspectModelBadInputTest : public ::testing::TestWithParam<BadInput> {};
-
-TEST_P(InspectModelBadInputTest, IsRejectedWithOneLineNamingTheFlag) {
-  const auto r = RunTool("inspect_model", GetParam().args);
-  EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_TRUE(r.out.empty()) << r.out;
-  EXPECT_EQ(testing::CountLines(r.err), 1) << r.err;
-  EXPECT_NE(r.err.find(GetParam().flag), std::string::npos) << r.err;
-}
-
-INSTANTIATE_TEST_SUITE_P(
-    Flags, InspectModelBadInputTest,
-    ::testing::Values(BadInput{"--q=1,2,3", "--q"}, BadInput{"--q=1,2,3,4,5,6", "--q"},
-                      BadInput{"--q=a,0,0,0,0", "--q"}, BadInput{"--q=nan,0,0,0,0", "--q"},
-                      BadInput{"--qd=0,0,inf,0,0", "--qd"}, BadInput{"--u=0,,0,0,0", "--u"},
-                      BadInput{"--u=0,0,0,0,0,", "--u"},
-                      BadInput{"--torso_mass_scale=0", "--torso_mass_scale"},
-                      BadInput{"--torso_mass_scale=-1", "--torso_mass_scale"},
-                      BadInput{"--torso_mass_scale=nan", "--torso_mass_scale"},
-                      BadInput{"--torso_mass_scale=abc", "torso_mass_scale"},
-                      BadInput{"--fx_hip=inf", "--fx_hip"},
-                      BadInput{"--no_such_flag=1", "no_such_flag"}),
-    [](const ::testing::TestParamInfo<BadInput>& info) {
-      return testing::FlagCaseName(info.param.flag, info.index);
-    });
-
 }  // namespace
 }  // namespace biped

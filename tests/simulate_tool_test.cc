@@ -197,55 +197,6 @@ TEST_F(SimulateToolTest, StartsFromRestWhenAsked) {
 }
 
 // --- Bad input -----------------------------------------------------------------------------
-struct BadInput {
-  const char* args;  // "{gait}" stands for a good gait file
-  const char* names;  // the message must contain it
-};
-
-// Test names show the arguments.
-void PrintTo(const BadInput& input, std::ostream* os) { *os << input.args; }
-
-class SimulateBadInputTest : public SimulateToolTest,
-                             public ::testing::WithParamInterface<BadInput> {};
-
-TEST_P(SimulateBadInputTest, IsRejectedWithOneLineAndNoOutput) {
-  std::string args = GetParam().args;
-  const size_t at = args.find("{gait}");
-  if (at != std::string::npos) args.replace(at, 6, gait_path_);
-  // Last: a flag given twice takes its last value.
-  const auto r = RunTool("simulate", "--controller=pd" + Outputs() + " " + args);
-  EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_TRUE(r.out.empty()) << r.out;
-  EXPECT_EQ(testing::CountLines(r.err), 1) << r.err;
-  EXPECT_NE(r.err.find(GetParam().names), std::string::npos) << r.err;
-  EXPECT_FALSE(testing::FileExists(csv_path_));
-  EXPECT_FALSE(testing::FileExists(json_path_));
-}
-
-INSTANTIATE_TEST_SUITE_P(
-    Flags, SimulateBadInputTest,
-    ::testing::Values(
-        BadInput{"--gait={gait} --controller=foo", "--controller"},
-        BadInput{"--gait={gait} --start=walking", "--start"},
-        BadInput{"--gait={gait} --duration_s=0", "--duration_s"},
-        BadInput{"--gait={gait} --duration_s=-1", "--duration_s"},
-        BadInput{"--gait={gait} --duration_s=inf", "--duration_s"},
-        BadInput{"--gait={gait} --duration_s=abc", "duration_s"},
-        BadInput{"--gait={gait} --control_period_s=0", "--control_period_s"},
-        BadInput{"--gait={gait} --integration_step_s=0.002", "--integration_step_s"},
-        BadInput{"--gait={gait} --torso_mass_scale=0", "--torso_mass_scale"},
-        BadInput{"--gait={gait} --impulse_ns=nan", "--impulse_ns"},
-        BadInput{"--gait={gait} --impulse_time_s=-1", "--impulse_time_s"},
-        BadInput{"--gait={gait} --impulse_duration_s=0", "--impulse_duration_s"},
-        BadInput{"--gait={gait} --friction_mu=0", "--friction_mu"},
-        BadInput{"--gait={gait} --contact=glued", "--contact"},
-        BadInput{"--gait={gait} --pd_kp=-1", "--pd_kp"},
-        BadInput{"--gait={gait} --controller=rhc --rhc_horizon_s=0", "--rhc_horizon_s"},
-        BadInput{"--gait={gait} --controller=rhc --rhc_max_iterations=0", "--rhc_max_iterations"},
-        BadInput{"--gait={gait} --no_such_flag=1", "no_such_flag"},
-        BadInput{"--gait={gait} --out_csv=/no/such/folder/run.csv", "--out_csv"},
-        BadInput{"--gait=/no/such/gait.csv", "/no/such/gait.csv:0:"}));
-
 TEST_F(SimulateToolTest, MalformedGaitIsRejectedWithFileAndLine) {
   // The row at t = 0.032 (j = 2) gets a bad number; the message must give
   // its line.

@@ -29,7 +29,15 @@ DEFINE_double(torso_mass_scale, 1.0,
 namespace biped {
 namespace {
 
-Vec5<double> ParseStateFlag(const char* name, const std::string& text,
+// The flags' ranges: far beyond any state of this robot, and inside what the
+// model evaluates finitely (h grows as qd^2).
+constexpr double kMaxAngle_rad = 100.0;
+constexpr double kMaxRate_radps = 1e4;
+constexpr double kMaxTorque_nm = 1e6;
+constexpr double kMaxHipForce_n = 1e7;
+constexpr double kMaxTorsoMassScale = 100.0;
+
+Vec5<double> ParseStateFlag(const char* name, const std::string& text, double bound,
                             const BipedModel& model) {
   if (std::string(name) == "q" && text == "qf") return PaperPreImpactPosture(model);
   if (std::string(name) == "q" && text == "zero") return Vec5<double>::Zero();
@@ -38,19 +46,35 @@ Vec5<double> ParseStateFlag(const char* name, const std::string& text,
   if (!tools::ParseFiniteList(text, kNumJoints, &values, &why)) {
     tools::FlagError(name, why);
   }
+  for (const double v : values) {
+    if (std::abs(v) > bound) {
+      tools::FlagError(name, FormatShort(v) + " is beyond +-" + FormatShort(bound));
+    }
+  }
   return Eigen::Map<const Vec5<double>>(values.data());
 }
 
+// Every number of the result is finite (a state inside the flags' ranges
+// can still be singular, e.g. the impact map of a degenerate posture).
+template <typename Derived>
+bool AllFinite(const Eigen::MatrixBase<Derived>& m) {
+  return m.allFinite();
+}
+
 int Run() {
-  if (!(FLAGS_torso_mass_scale > 0.0) || !std::isfinite(FLAGS_torso_mass_scale)) {
-    tools::FlagError("torso_mass_scale", "must be a finite number > 0, got " +
-                                             FormatDouble(FLAGS_torso_mass_scale));
+  if (!(FLAGS_torso_mass_scale > 0.0 && FLAGS_torso_mass_scale <= kMaxTorsoMassScale)) {
+    tools::FlagError("torso_mass_scale", "must be in (0, " + FormatShort(kMaxTorsoMassScale) +
+                                             "], got " + FormatShort(FLAGS_torso_mass_scale));
   }
-  if (!std::isfinite(FLAGS_fx_hip)) tools::FlagError("fx_hip", "must be finite");
+  if (!(std::abs(FLAGS_fx_hip) <= kMaxHipForce_n)) {
+    tools::FlagError("fx_hip", "must be in [-" + FormatShort(kMaxHipForce_n) + ", " +
+                                   FormatShort(kMaxHipForce_n) + "] N, got " +
+                                   FormatShort(FLAGS_fx_hip));
+  }
   const BipedModel model(ModelParameters().WithTorsoMassScale(FLAGS_torso_mass_scale));
-  const Vec5<double> q = ParseStateFlag("q", FLAGS_q, model);
-  const Vec5<double> qd = ParseStateFlag("qd", FLAGS_qd, model);
-  const Vec5<double> u = ParseStateFlag("u", FLAGS_u, model);
+  const Vec5<double> q = ParseStateFlag("q", FLAGS_q, kMaxAngle_rad, model);
+  const Vec5<double> qd = ParseStateFlag("qd", FLAGS_qd, kMaxRate_radps, model);
+  const Vec5<double> u = ParseStateFlag("u", FLAGS_u, kMaxTorque_nm, model);
   const Vec2<double> f_hip(FLAGS_fx_hip, 0.0);
 
   Mat5<double> M;
@@ -59,6 +83,11 @@ int Run() {
   const Vec5<double> qdd = model.ForwardDynamics(q, qd, u, f_hip);
   const Vec2<double> grf = model.GroundReaction(q, qd, qdd, f_hip);
   const ImpactResult<double> impact = model.Impact(q, qd);
+  if (!AllFinite(M) || !AllFinite(h) || !AllFinite(qdd) || !AllFinite(grf) ||
+      !AllFinite(impact.q_plus) || !AllFinite(impact.qd_plus) || !AllFinite(impact.impulse)) {
+    std::cerr << tools::ToolName() << ": the model gave a non-finite result at this state\n";
+    return tools::kExitFailure;
+  }
 
   JsonWriter json;
   json.BeginObject();

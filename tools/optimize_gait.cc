@@ -26,7 +26,9 @@
 // Table 2 (the defaults are the paper's; data/paper_gait.flags lists them).
 DEFINE_int32(N, 50, "number of intervals N (even, >= 4; the clearance node is N/2)");
 DEFINE_double(vd, 0.5, "desired walking speed vd (m/s, > 0)");
-DEFINE_double(wu, 1e-4, "weight wu of the squared torques (>= 0)");
+DEFINE_double(wu, 1e-4,
+              "weight wu of the squared torques (>= 1e-6: below it the torques are not "
+              "unique)");
 DEFINE_double(wv, 1e2, "weight wv of the squared speed error (>= 0)");
 DEFINE_double(wr, 1e-6, "weight wr of the squared horizontal ground reaction (>= 0)");
 DEFINE_double(epsilon, std::exp(-1.0), "discount factor epsilon, in (0, 1)");
@@ -168,6 +170,9 @@ void PrintViolations(const ConstraintViolations& v, const GaitProblemOptions& o)
 int Run() {
   const BipedModel model;
   const GaitProblemOptions options = OptionsFromFlags(model);
+  OutputFiles outputs;  // checked before the optimization, written after it
+  outputs.Add("out", FLAGS_out);
+  tools::CheckOutputs(outputs);
   GuessPerturbation perturbation;
   perturbation.seed = static_cast<unsigned>(FLAGS_perturb_seed);
   perturbation.q_rad = FLAGS_perturb_q_rad;
@@ -227,8 +232,9 @@ int Run() {
     const LowestSwingFoot lowest = FindLowestSwingFoot(model, gait);
     gait.SetHeader("min_swing_foot_height_m", FormatDouble(lowest.height_m));
     gait.SetHeader("min_swing_foot_node", std::to_string(lowest.node));
+    outputs.Set("out", FormatGait(gait));
     std::string error;
-    if (!WriteGaitFile(FLAGS_out, gait, &error)) {
+    if (!outputs.Commit(&error)) {
       std::fprintf(stderr, "%s: --out: %s\n", tools::ToolName().c_str(), error.c_str());
       return tools::kExitFailure;
     }

@@ -9,7 +9,6 @@
 // fall (a fall is a result: the summary says "fell" and why); 1 when an
 // output file could not be written; 2 for a bad flag or a bad gait file (one
 // line on stderr naming it, no output file written).
-#include <unistd.h>
 
 #include <cmath>
 #include <algorithm>
@@ -106,17 +105,13 @@ SimulationOptions OptionsFromFlags() {
   return o;
 }
 
-// An output file's folder must exist and be writable before anything runs,
-// so that a typo in a path fails at once and writes nothing.
-void CheckWritable(const char* flag, const std::string& path) {
-  if (path.empty()) return;
-  const size_t slash = path.find_last_of('/');
-  const std::string folder =
-      slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
-  if (::access(folder.c_str(), W_OK) != 0) {
-    tools::FlagError(flag, "cannot write '" + path + "': folder '" + folder +
-                               "' does not exist or is not writable");
-  }
+// The run's outputs, checked before anything runs (a typo in a path fails
+// at once and writes nothing) and written together at the end.
+OutputFiles Outputs() {
+  OutputFiles outputs;
+  outputs.Add("out_csv", FLAGS_out_csv);
+  outputs.Add("summary_json", FLAGS_summary_json);
+  return outputs;
 }
 
 void ValidateFlags(const SimulationOptions& options) {
@@ -137,8 +132,7 @@ void ValidateFlags(const SimulationOptions& options) {
   if (!(FLAGS_gait_periodicity_tolerance > 0.0)) {
     tools::FlagError("gait_periodicity_tolerance", "must be > 0");
   }
-  CheckWritable("out_csv", FLAGS_out_csv);
-  CheckWritable("summary_json", FLAGS_summary_json);
+  tools::CheckOutputs(Outputs());
 }
 
 Gait ReadPeriodicGait(const std::string& path) {
@@ -244,14 +238,11 @@ int Run() {
   const SimulationResult result = Simulate(options, start, gait_post_impact, controller.get());
 
   const std::string summary = SummaryJson(options, result, *controller);
+  OutputFiles outputs = Outputs();
+  if (!FLAGS_out_csv.empty()) outputs.Set("out_csv", FormatTimeSeriesCsv(result));
+  if (!FLAGS_summary_json.empty()) outputs.Set("summary_json", summary + "\n");
   std::string error;
-  if (!FLAGS_out_csv.empty() &&
-      !WriteFileAtomically(FLAGS_out_csv, FormatTimeSeriesCsv(result), &error)) {
-    std::cerr << tools::ToolName() << ": " << error << "\n";
-    return tools::kExitFailure;
-  }
-  if (!FLAGS_summary_json.empty() &&
-      !WriteFileAtomically(FLAGS_summary_json, summary + "\n", &error)) {
+  if (!outputs.Commit(&error)) {
     std::cerr << tools::ToolName() << ": " << error << "\n";
     return tools::kExitFailure;
   }

@@ -1,13 +1,18 @@
-// Small output helpers shared by the library and the tools: numbers that
-// round-trip (17 significant digits, docs/conventions.md), a JSON writer, and
-// atomic file writes (a reader never sees a half-written file).
+// Small file helpers shared by the library and the tools: numbers that
+// round-trip (17 significant digits, docs/conventions.md), a JSON writer,
+// bounded reads of input files, and output files that are checked before a
+// run and written together after it (a reader never sees a half-written
+// file, nor half of a run's outputs).
 #ifndef BIPED_IO_H_
 #define BIPED_IO_H_
 
+#include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "Eigen/Core"
+#include "biped/option_error.h"
 
 namespace biped {
 
@@ -15,10 +20,46 @@ namespace biped {
 std::string FormatDouble(double value);
 // %.6g: a number in a message for people.
 std::string FormatShort(double value);
+// Parses the whole of `text` (no blanks, no trailing characters, no embedded
+// NUL) as a finite number; subnormal values are numbers, an overflow is not.
+bool ParseFiniteNumber(const std::string& text, double* value);
 
-// Writes `contents` to `path` through a temporary file in the same folder and
-// a rename, so that `path` either keeps its old contents or gets all of the
-// new ones.  Returns false and fills *error on failure.
+// Reads a whole input file that must be a regular file (not a directory,
+// FIFO or device) of at most max_bytes.  On failure returns false and sets
+// *error to "<path>: <what is wrong>".
+bool ReadRegularFile(const std::string& path, size_t max_bytes, std::string* contents,
+                     std::string* error);
+
+// The output files of one run.  Check() before the run refuses what could
+// not be written at its end; Commit() writes every output's temporary file
+// (a short name in the output's folder), then renames them all onto their
+// paths, so that either every output is replaced or, when a write fails,
+// none is.
+class OutputFiles {
+ public:
+  // `name` names the output in messages (a tool passes its flag); an empty
+  // path is no output.
+  void Add(const std::string& name, const std::string& path);
+  // The first output that cannot be written: its folder missing or not
+  // writable, its path an existing directory, symlink, FIFO or device, or
+  // the path of an earlier output.  OptionError::field is its name.
+  std::optional<OptionError> Check() const;
+  // The contents the output `name` gets at Commit().
+  void Set(const std::string& name, std::string contents);
+  // Returns false and sets *error ("<path>: <what>") if an output could not
+  // be written; no output is replaced then.
+  bool Commit(std::string* error) const;
+
+ private:
+  struct Output {
+    std::string name, path, contents;
+    bool set = false;
+  };
+  std::vector<Output> outputs_;
+};
+
+// One output through OutputFiles: `path` either keeps its old contents or
+// gets all of the new ones.  Returns false and fills *error on failure.
 bool WriteFileAtomically(const std::string& path, const std::string& contents,
                          std::string* error);
 
