@@ -70,11 +70,13 @@ std::optional<std::string> CheckFlag(const std::string& name,
          (info.type == "int64" || (n >= INT32_MIN && n <= INT32_MAX));
   } else if (info.type == "uint32" || info.type == "uint64") {
     const unsigned long long n = std::strtoull(begin, &end, 10);
-    ok = !v.empty() && v[0] != '-' && end == begin + v.size() && errno != ERANGE &&
-         (info.type == "uint64" || n <= UINT32_MAX);
+    const size_t sign = v.find_first_not_of(" \t");
+    ok = sign != std::string::npos && v[sign] != '-' && end == begin + v.size() &&
+         errno != ERANGE && (info.type == "uint64" || n <= UINT32_MAX);
   } else if (info.type == "double") {
+    // gflags refuses what strtod flags as out of range (overflow, subnormal).
     std::strtod(begin, &end);
-    ok = !v.empty() && end == begin + v.size();
+    ok = !v.empty() && end == begin + v.size() && errno == 0;
   }
   if (!ok) {
     const std::string what = info.type == "bool"     ? "true or false"
@@ -140,7 +142,10 @@ std::optional<std::string> CheckFlagfileText(const std::string& text, const std:
   };
   for (size_t k = 0; k < text.size(); ++k) {
     const unsigned char c = static_cast<unsigned char>(text[k]);
-    if ((c < 0x20 && c != '\n' && c != '\r' && c != '\t') || c == 0x7f) {
+    // A carriage return ends a line only before a newline (gflags would end
+    // the line there too and read the rest as a line of its own).
+    const bool line_end = c == '\n' || (c == '\r' && (k + 1 == text.size() || text[k + 1] == '\n'));
+    if ((c < 0x20 && c != '\t' && !line_end) || c == 0x7f) {
       number = 1 + static_cast<int>(std::count(text.begin(), text.begin() + k, '\n'));
       return at("a control character (byte " + std::to_string(c) +
                 "): not a text file of flags");

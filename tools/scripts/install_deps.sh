@@ -9,6 +9,7 @@ packages=(
   libgoogle-glog-dev libgflags-dev  # logging and flags
   libgtest-dev libbenchmark-dev     # tests and benchmarks
   nlohmann-json3-dev                # tests: read the tools' JSON
+  clang libfuzzer-14-dev            # tests: the fuzz targets (libFuzzer)
   coinor-libipopt-dev               # IPOPT: bench_ipopt and its test (skipped without it)
   python3-matplotlib python3-numpy  # figures (run by /usr/bin/python3) ...
   python3-pil                       # ... and the animated GIF (PillowWriter)
