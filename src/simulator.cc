@@ -46,6 +46,7 @@ class Run {
         model_(ModelParameters().WithTorsoMassScale(options.torso_mass_scale)),
         poincare_reference_(poincare_reference),
         controller_(controller),
+        continuous_(controller->continuous()),
         push_force_n_(options.impulse_ns / options.impulse_duration_s) {
     push_start_s_ = SnapToGrid(options.impulse_time_s);
     push_end_s_ = SnapToGrid(options.impulse_time_s + options.impulse_duration_s);
@@ -77,19 +78,48 @@ class Run {
   }
 
   // --- dynamics ---------------------------------------------------------------
-  Vec5<double> Acceleration(const RobotState& x) const {
-    return internal::SimulatorForwardDynamics(model_, x.q, x.qd, u_, force_);
+  // The controller's input at (t, x), in the current labels.
+  ControllerInput InputAt(double t, const RobotState& x) const {
+    ControllerInput in;
+    in.t = t;
+    in.time_since_impact_s = t - last_impact_s_;
+    in.q = x.q;
+    in.qd = x.qd;
+    in.left_leg_in_stance = left_leg_in_stance_;
+    in.steps = result_.steps;
+    return in;
   }
-  // One classical RK4 step of length h from x0, whose acceleration a0 is
-  // known (eq. 5 with u and F held).
-  RobotState Rk4Step(const RobotState& x0, const Vec5<double>& a0, double h) const {
-    const Vec5<double> qd2 = x0.qd + 0.5 * h * a0;
-    const Vec5<double> a2 = Acceleration({x0.q + 0.5 * h * x0.qd, qd2});
-    const Vec5<double> qd3 = x0.qd + 0.5 * h * a2;
-    const Vec5<double> a3 = Acceleration({x0.q + 0.5 * h * qd2, qd3});
-    const Vec5<double> qd4 = x0.qd + h * a3;
-    const Vec5<double> a4 = Acceleration({x0.q + h * qd3, qd4});
-    return {x0.q + h / 6.0 * (x0.qd + 2.0 * qd2 + 2.0 * qd3 + qd4),
+  // The torque at (t, x) inside an interval: the held u_, or a continuous
+  // controller's law there.
+  Vec5<double> TorqueAt(double t, const RobotState& x) const {
+    return continuous_ ? controller_->Compute(InputAt(t, x)) : u_;
+  }
+  Vec5<double> Acceleration(const RobotState& x, const Vec5<double>& u) const {
+    return internal::SimulatorForwardDynamics(model_, x.q, x.qd, u, force_);
+  }
+  // qdd at x under the current torque u_.
+  Vec5<double> Acceleration(const RobotState& x) const { return Acceleration(x, u_); }
+  // One classical RK4 step of length h from (t0, x0), whose acceleration a0
+  // under u_ is known (eq. 5 with F held, and u held or, for a continuous
+  // controller, evaluated at each stage with u_ its value at x0).  If
+  // sq_torque_integral is given it gets the integral of u^T u over the step
+  // by the same stages (the RK4 of the augmented state; exact for a held u).
+  RobotState Rk4Step(double t0, const RobotState& x0, const Vec5<double>& a0, double h,
+                     double* sq_torque_integral = nullptr) const {
+    const RobotState x2{x0.q + 0.5 * h * x0.qd, x0.qd + 0.5 * h * a0};
+    const Vec5<double> u2 = TorqueAt(t0 + 0.5 * h, x2);
+    const Vec5<double> a2 = Acceleration(x2, u2);
+    const RobotState x3{x0.q + 0.5 * h * x2.qd, x0.qd + 0.5 * h * a2};
+    const Vec5<double> u3 = TorqueAt(t0 + 0.5 * h, x3);
+    const Vec5<double> a3 = Acceleration(x3, u3);
+    const RobotState x4{x0.q + h * x3.qd, x0.qd + h * a3};
+    const Vec5<double> u4 = TorqueAt(t0 + h, x4);
+    const Vec5<double> a4 = Acceleration(x4, u4);
+    if (sq_torque_integral != nullptr) {
+      *sq_torque_integral = h / 6.0 * (u_.squaredNorm() + 2.0 * u2.squaredNorm() +
+                                       2.0 * u3.squaredNorm() + u4.squaredNorm());
+    }
+    return {x0.q + h / 6.0 * (x0.qd + 2.0 * x2.qd + 2.0 * x3.qd + x4.qd),
             x0.qd + h / 6.0 * (a0 + 2.0 * a2 + 2.0 * a3 + a4)};
   }
   // Where the points the checks look at are, from one evaluation of the link
@@ -135,7 +165,7 @@ class Run {
   bool CheckState();
   void Fall(double t, FallReason reason, const std::string& detail);
   // Finds the impact inside the step from (t0, x0) of length h: returns tau.
-  double LocateImpact(const RobotState& x0, const Vec5<double>& a0, double h) const;
+  double LocateImpact(double t0, const RobotState& x0, const Vec5<double>& a0, double h) const;
   // Applies eq. 6 to the current (pre-impact) state.  Returns false on a
   // fall (an impact the contact model cannot produce).
   bool ApplyImpact();
@@ -160,6 +190,7 @@ class Run {
   const BipedModel model_;
   const std::optional<RobotState> poincare_reference_;
   Controller* const controller_;
+  const bool continuous_;  // controller_->continuous()
   const double push_force_n_;
   const StateBounds bounds_;
   double push_start_s_ = 0.0, push_end_s_ = 0.0, end_s_ = 0.0;
@@ -172,6 +203,7 @@ class Run {
   double last_impact_s_ = 0.0;
   bool armed_ = false;
   long grid_k_ = 0;  // the last grid call was at GridTime(grid_k_)
+  // The torque: held from the last call, or (continuous_) the law at x_.
   Vec5<double> u_ = Vec5<double>::Zero();
   Vec2<double> force_ = Vec2<double>::Zero();
   Vec5<double> a_ = Vec5<double>::Zero();  // qdd at (x_, u_, force_)
@@ -194,13 +226,7 @@ void Run::Fall(double t, FallReason reason, const std::string& detail) {
 
 bool Run::CallController() {
   if (!result_.rows.empty()) CloseRowInterval(t_);
-  ControllerInput in;
-  in.t = t_;
-  in.time_since_impact_s = t_ - last_impact_s_;
-  in.q = x_.q;
-  in.qd = x_.qd;
-  in.left_leg_in_stance = left_leg_in_stance_;
-  in.steps = result_.steps;
+  const ControllerInput in = InputAt(t_, x_);
   const auto begin = std::chrono::steady_clock::now();
   u_ = controller_->Compute(in);
   const auto end = std::chrono::steady_clock::now();
@@ -349,12 +375,13 @@ bool Run::CheckState() {
   return true;
 }
 
-double Run::LocateImpact(const RobotState& x0, const Vec5<double>& a0, double h) const {
+double Run::LocateImpact(double t0, const RobotState& x0, const Vec5<double>& a0,
+                         double h) const {
   // g(0) > 0 >= g(h).  Illinois: regula falsi that halves the weight of an
   // end point kept twice, so that the bracket itself shrinks.
   double lo = 0.0, hi = h;
   double g_lo = SwingFootHeight(x0.q);
-  double g_hi = SwingFootHeight(Rk4Step(x0, a0, h).q);
+  double g_hi = SwingFootHeight(Rk4Step(t0, x0, a0, h).q);
   CHECK_GT(g_lo, 0.0);
   CHECK_LE(g_hi, 0.0);
   int side = 0;
@@ -362,7 +389,7 @@ double Run::LocateImpact(const RobotState& x0, const Vec5<double>& a0, double h)
        ++it) {
     double tau = (lo * g_hi - hi * g_lo) / (g_hi - g_lo);
     if (!(tau > lo && tau < hi)) tau = 0.5 * (lo + hi);
-    const double g = SwingFootHeight(Rk4Step(x0, a0, tau).q);
+    const double g = SwingFootHeight(Rk4Step(t0, x0, a0, tau).q);
     if (g > 0.0) {
       lo = tau;
       g_lo = g;
@@ -443,12 +470,13 @@ bool Run::IntegrateTo(double t_target) {
     for (int s = 1; s <= n; ++s) {
       const double t_end = s == n ? t_target : t_begin + s * h;
       const double step = t_end - t_;
-      RobotState x = Rk4Step(x_, a_, step);
+      double sq_torque_integral = 0.0;
+      RobotState x = Rk4Step(t_, x_, a_, step, &sq_torque_integral);
       double t_new = t_end;
       Placement at = Place(x.q);
       if (armed_ && at.swing_foot_y <= 0.0) {
-        const double tau = LocateImpact(x_, a_, step);
-        x = Rk4Step(x_, a_, tau);
+        const double tau = LocateImpact(t_, x_, a_, step);
+        x = Rk4Step(t_, x_, a_, tau, &sq_torque_integral);
         at = Place(x.q);
         t_new = tau == step ? t_end : std::min(t_ + tau, t_end);
         impact = true;
@@ -458,12 +486,15 @@ bool Run::IntegrateTo(double t_target) {
         return false;
       }
       const double dt = t_new - t_;
-      result_.sum_sq_torque += u_.squaredNorm() * dt;
+      // A held torque: u^T u dt exactly (the same as sq_torque_integral, up
+      // to rounding).
+      result_.sum_sq_torque += continuous_ ? sq_torque_integral : u_.squaredNorm() * dt;
       row_impulse_ns_ += force_(0) * dt;
       ++result_.integration_steps;
       x_ = x;
       at_ = at;
       t_ = t_new;
+      if (continuous_) u_ = TorqueAt(t_, x_);
       a_ = Acceleration(x_);
       if (!CheckState()) return false;
       if (!(last_f1v_ > 0.0)) result_.pull_time_s += dt;

@@ -10,6 +10,7 @@
 
 #include "biped/gait.h"
 #include "biped/io.h"
+#include "biped/pd_controller.h"
 #include "gtest/gtest.h"
 #include "json_lite.h"
 #include "test_gait.h"
@@ -146,6 +147,32 @@ TEST_F(SimulateToolTest, DefaultsAreTheConventions) {
   EXPECT_EQ(summary["start"].string, "gait");
   EXPECT_EQ(summary["pd_kp"].number, 1000.0);
   EXPECT_EQ(summary["pd_kd"].number, 10.0);
+  // The PD's other defaults are PdOptions'.
+  const PdOptions pd;
+  EXPECT_EQ(summary["pd_rate"].string, PdRateName(pd.rate));
+  EXPECT_EQ(summary["pd_reference"].string, PdReferenceName(pd.reference));
+  EXPECT_EQ(summary["pd_past_end"].string, PdPastEndName(pd.past_end));
+  EXPECT_EQ(summary["pd_feedforward"].boolean, pd.feedforward);
+}
+
+TEST_F(SimulateToolTest, PdFlagsReachTheControllerAndItsSummary) {
+  const std::string pd =
+      "--controller=pd --duration_s=0.5 --pd_rate=continuous --pd_ankle_torque_limit_nm=inf "
+      "--pd_knee_hip_torque_limit_nm=300 --pd_feedforward=false --pd_reference=hip_x "
+      "--pd_past_end=extrapolate --gait=" + gait_path_;
+  const auto r = RunTool("simulate", pd + Outputs());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Json summary = ParseJson(r.out);
+  EXPECT_EQ(summary["pd_rate"].string, "continuous");
+  EXPECT_EQ(summary["pd_ankle_torque_limit_nm"].type, Json::Type::kNull);  // inf: none
+  EXPECT_EQ(summary["pd_knee_hip_torque_limit_nm"].number, 300.0);
+  EXPECT_FALSE(summary["pd_feedforward"].boolean);
+  EXPECT_EQ(summary["pd_reference"].string, "hip_x");
+  EXPECT_EQ(summary["pd_past_end"].string, "extrapolate");
+  // The flags change the run: the same run sampled is another run.
+  const auto sampled = RunTool("simulate", pd + " --pd_rate=sampled");
+  ASSERT_EQ(sampled.exit_code, 0) << sampled.err;
+  EXPECT_NE(ParseJson(sampled.out)["sum_sq_torque"].number, summary["sum_sq_torque"].number);
 }
 
 TEST_F(SimulateToolTest, RhcIsTheDefaultAndReportsItsSolves) {
@@ -240,6 +267,14 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"--gait={gait} --friction_mu=0", "--friction_mu"},
         BadInput{"--gait={gait} --contact=glued", "--contact"},
         BadInput{"--gait={gait} --pd_kp=-1", "--pd_kp"},
+        BadInput{"--gait={gait} --pd_kd=nan", "--pd_kd"},
+        BadInput{"--gait={gait} --pd_rate=fast", "--pd_rate"},
+        BadInput{"--gait={gait} --pd_ankle_torque_limit_nm=-1", "--pd_ankle_torque_limit_nm"},
+        BadInput{"--gait={gait} --pd_ankle_torque_limit_nm=nan", "--pd_ankle_torque_limit_nm"},
+        BadInput{"--gait={gait} --pd_knee_hip_torque_limit_nm=0",
+                 "--pd_knee_hip_torque_limit_nm"},
+        BadInput{"--gait={gait} --pd_reference=phase", "--pd_reference"},
+        BadInput{"--gait={gait} --pd_past_end=wrap", "--pd_past_end"},
         BadInput{"--gait={gait} --controller=rhc --rhc_horizon_s=0", "--rhc_horizon_s"},
         BadInput{"--gait={gait} --controller=rhc --rhc_max_iterations=0", "--rhc_max_iterations"},
         BadInput{"--gait={gait} --no_such_flag=1", "no_such_flag"},

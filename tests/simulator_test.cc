@@ -65,6 +65,15 @@ InitialState NearImpact(const Gait& gait) {
   return start;
 }
 
+// The PD sampled on the control grid, with the gait's feedforward: its torque
+// is held between rows.
+PdOptions SampledPd() {
+  PdOptions options;
+  options.rate = PdRate::kSampled;
+  options.feedforward = true;
+  return options;
+}
+
 // --- The right-hand side ----------------------------------------------------------
 TEST(SimulatorTest, RightHandSideIsTheModelsForwardDynamics) {
   const BipedModel model(ModelParameters().WithTorsoMassScale(1.3));
@@ -221,7 +230,7 @@ TEST_F(PassiveMotionTest, WorldHipPositionIsContinuousAcrossTheImpact) {
 // --- RK4 convergence ---------------------------------------------------------------
 TEST(SimulatorTest, HalvingTheStepChangesTheStateAfterOneSecondByLessThan1e6) {
   const Gait gait = testing::MakeTestGait();
-  PdGains gains;
+  PdOptions gains;
   gains.feedforward = true;
   InitialState start;
   start.state = {gait.nodes.front().q, gait.nodes.front().qd};
@@ -302,7 +311,7 @@ TEST(SimulatorTest, PushChangesTheHipVelocityByTheInverseEffectiveMass) {
 // --- Bookkeeping ---------------------------------------------------------------------
 TEST(SimulatorTest, RowsAreOnTheControlGridPlusImpactsAndTheEnd) {
   const Gait gait = testing::MakeTestGait();
-  PdGains gains;
+  PdOptions gains;
   gains.feedforward = true;
   PdController pd(gait, gains);
   SimulationOptions options;
@@ -333,7 +342,7 @@ TEST(SimulatorTest, RowsAreOnTheControlGridPlusImpactsAndTheEnd) {
 
 TEST(SimulatorTest, SumSqTorqueIsTheIntegralOfTheHeldTorque) {
   const Gait gait = testing::MakeTestGait();
-  PdController pd(gait, PdGains());
+  PdController pd(gait, SampledPd());
   SimulationOptions options;
   options.duration_s = 1.5;
   InitialState start;
@@ -350,7 +359,7 @@ TEST(SimulatorTest, SumSqTorqueIsTheIntegralOfTheHeldTorque) {
 TEST(SimulatorTest, PushForceAveragesToTheImpulseOverRows) {
   // A push that starts and ends between rows.
   const Gait gait = testing::MakeTestGait();
-  PdGains gains;
+  PdOptions gains;
   gains.feedforward = true;
   PdController pd(gait, gains);
   SimulationOptions options;
@@ -395,9 +404,7 @@ TEST(SimulatorTest, PoincareErrorIsTheDistanceToTheReference) {
 // it does not follow at all; see README.)
 TEST(SimulatorTest, PdWithFeedforwardAtServoRateStaysOnAnExactGait) {
   const Gait gait = testing::MakeTestGait();
-  PdGains gains;
-  gains.feedforward = true;
-  PdController pd(gait, gains);
+  PdController pd(gait, SampledPd());
   SimulationOptions options;  // 6 s
   options.control_period_s = 1e-3;
   InitialState start;
@@ -416,6 +423,86 @@ TEST(SimulatorTest, PdWithFeedforwardAtServoRateStaysOnAnExactGait) {
   const double gait_speed =
       BipedModel().Position(Point::kSwingFoot, gait.nodes.back().q)(0) / gait.T;
   EXPECT_NEAR(r.mean_speed_last_2s, gait_speed, 0.05 * gait_speed);
+}
+
+// --- A continuous controller --------------------------------------------------------
+// The continuous PD is the sampled PD's limit as the period goes to zero: the
+// zero-order hold's error is of first order in the period, so halving it
+// halves the distance to the continuous run (the RK4 error, ~1e-9 at 1 ms,
+// is far below it).
+TEST(SimulatorTest, ContinuousPdIsTheLimitOfEverFasterSampling) {
+  const Gait gait = testing::MakeTestGait();
+  InitialState start;
+  start.state = {gait.nodes.front().q, gait.nodes.front().qd};
+  auto run = [&](PdRate rate, double period_s) {
+    PdOptions pd_options = SampledPd();
+    pd_options.rate = rate;
+    PdController pd(gait, pd_options);
+    SimulationOptions options;
+    options.duration_s = 1.0;
+    options.control_period_s = period_s;
+    return Simulate(options, start, std::nullopt, &pd);
+  };
+  const SimulationResult continuous = run(PdRate::kContinuous, 0.01);
+  ASSERT_FALSE(continuous.fell) << continuous.fall_detail;
+  ASSERT_EQ(continuous.steps, 1);
+  std::vector<double> distance;
+  for (const double period : {2e-3, 1e-3, 5e-4, 2.5e-4}) {
+    const SimulationResult sampled = run(PdRate::kSampled, period);
+    ASSERT_FALSE(sampled.fell) << sampled.fall_detail;
+    ASSERT_EQ(sampled.steps, 1);
+    const TimeSeriesRow& a = sampled.rows.back();
+    const TimeSeriesRow& b = continuous.rows.back();
+    ASSERT_EQ(a.t, b.t);
+    distance.push_back(
+        std::max((a.q - b.q).cwiseAbs().maxCoeff(), (a.qd - b.qd).cwiseAbs().maxCoeff()));
+    // The torque integral converges too (its error is also of first order).
+    EXPECT_NEAR(sampled.sum_sq_torque, continuous.sum_sq_torque,
+                40.0 * period * continuous.sum_sq_torque)
+        << period;
+  }
+  for (size_t k = 1; k < distance.size(); ++k) {
+    EXPECT_GT(distance[k - 1] / distance[k], 1.6) << k;
+    EXPECT_LT(distance[k - 1] / distance[k], 2.5) << k;
+  }
+  RecordProperty("distance_at_0.25ms", FormatDouble(distance.back()));
+}
+
+// Halving the step changes a continuous run as little as a held one: the
+// stages see the law, not a value held over the step.
+TEST(SimulatorTest, ContinuousPdConvergesWithTheStep) {
+  const Gait gait = testing::MakeTestGait();
+  PdOptions pd_options = SampledPd();
+  pd_options.rate = PdRate::kContinuous;
+  InitialState start;
+  start.state = {gait.nodes.front().q, gait.nodes.front().qd};
+  auto run = [&](double step) {
+    SimulationOptions options;
+    options.duration_s = 1.0;
+    options.integration_step_s = step;
+    PdController pd(gait, pd_options);
+    return Simulate(options, start, std::nullopt, &pd);
+  };
+  const SimulationResult coarse = run(1e-3), fine = run(5e-4);
+  ASSERT_FALSE(coarse.fell) << coarse.fall_detail;
+  ASSERT_FALSE(fine.fell) << fine.fall_detail;
+  const TimeSeriesRow& a = coarse.rows.back();
+  const TimeSeriesRow& b = fine.rows.back();
+  EXPECT_LT(std::max((a.q - b.q).cwiseAbs().maxCoeff(), (a.qd - b.qd).cwiseAbs().maxCoeff()),
+            1e-6);
+  EXPECT_NEAR(coarse.sum_sq_torque, fine.sum_sq_torque, 1e-6 * fine.sum_sq_torque);
+  // A row's torque is the law at the row's state (and only rows are timed).
+  PdController pd(gait, pd_options);
+  for (size_t i = 0; i + 1 < coarse.rows.size(); i += 17) {
+    const TimeSeriesRow& row = coarse.rows[i];
+    ControllerInput in;
+    in.t = row.t;
+    in.time_since_impact_s = row.t - (row.steps > 0 ? coarse.impacts[row.steps - 1].t : 0.0);
+    in.q = row.q;
+    in.qd = row.qd;
+    EXPECT_LT((pd.Compute(in) - row.u).norm(), 1e-9) << "row " << i;
+  }
+  EXPECT_EQ(coarse.solve_us.size(), coarse.rows.size() - 1);
 }
 
 // --- Falls ---------------------------------------------------------------------------------
@@ -469,7 +556,7 @@ TEST(SimulatorTest, SwingFootBelowTheGroundBeforeArmingIsScuffing) {
 TEST(SimulatorTest, PinnedContactRecordsWhatUnilateralContactCallsAFall) {
   // A 40 N*s push on the test gait: the pinned foot has to be pulled down.
   const Gait gait = testing::MakeTestGait();
-  PdGains gains;
+  PdOptions gains;
   gains.feedforward = true;
   SimulationOptions options;
   options.duration_s = 0.3;

@@ -13,6 +13,7 @@
 
 #include <cmath>
 #include <algorithm>
+#include <initializer_list>
 #include <iostream>
 #include <optional>
 #include <memory>
@@ -69,10 +70,26 @@ DEFINE_double(joint_limit_margin_rad, biped::FallCriteria().joint_limit_margin_r
 DEFINE_double(gait_periodicity_tolerance, 1e-6,
               "largest accepted ||x(0) - Delta(x(N))||_inf of the gait (eq. 21), rad and "
               "rad/s");
-DEFINE_double(pd_kp, biped::PdGains().kp, "PD proportional gain, N*m/rad (§4.4: 1000)");
-DEFINE_double(pd_kd, biped::PdGains().kd, "PD derivative gain, N*m*s/rad (§4.4: 10)");
-DEFINE_bool(pd_feedforward, biped::PdGains().feedforward,
+// The PD's open choices (include/biped/pd_controller.h says which sentence of
+// the paper each reads); the defaults are PdOptions'.
+DEFINE_double(pd_kp, biped::PdOptions().kp, "PD proportional gain, N*m/rad (§4.4: 1000)");
+DEFINE_double(pd_kd, biped::PdOptions().kd, "PD derivative gain, N*m*s/rad (§4.4: 10)");
+DEFINE_string(pd_rate, biped::PdRateName(biped::PdOptions().rate),
+              "PD servo rate: sampled (every --control_period_s, held in between) | "
+              "continuous (the law evaluated at every RK4 stage)");
+DEFINE_double(pd_ankle_torque_limit_nm, biped::PdOptions().ankle_torque_limit_nm,
+              "PD's |u1| limit, N*m (>= 0; inf: none; §4's 50 is the RHC's)");
+DEFINE_double(pd_knee_hip_torque_limit_nm, biped::PdOptions().knee_hip_torque_limit_nm,
+              "PD's |u2..u5| limit, N*m (> 0; inf: none; Table 2: 500)");
+DEFINE_bool(pd_feedforward, biped::PdOptions().feedforward,
             "add the gait's torque to the PD law");
+DEFINE_string(pd_reference, biped::PdReferenceName(biped::PdOptions().reference),
+              "what indexes the PD's reference on the gait: time (since the last impact) | "
+              "hip_x (the gait's time with the hip where the robot's is, as the RHC's "
+              "nearest state)");
+DEFINE_string(pd_past_end, biped::PdPastEndName(biped::PdOptions().past_end),
+              "the PD's reference past the gait's T: hold (the gait's final state) | "
+              "extrapolate (the final motion continued)");
 DEFINE_string(rhc_setting, "working",
               "the RHC's horizon and endpoint weights: working (Tc = 30 ms, Sf of §4 times "
               "1e4, the ankle's pair times its torque authority 50/500) | paper (Tc = 10 ms "
@@ -156,19 +173,44 @@ Gait ReadPeriodicGait(const std::string& path) {
   return gait;
 }
 
+// The value of a choice flag by its name among `choices`, or a one-line
+// error naming the flag and the valid names.
+template <typename Choice>
+Choice ParseChoice(const char* flag, const std::string& value,
+                   std::initializer_list<Choice> choices, const char* (*name)(Choice)) {
+  std::string valid;
+  for (const Choice choice : choices) {
+    if (value == name(choice)) return choice;
+    valid += (valid.empty() ? "" : ", ") + std::string(name(choice));
+  }
+  tools::FlagError(flag, "unknown value '" + value + "' (valid: " + valid + ")");
+}
+
+PdOptions PdOptionsFromFlags() {
+  PdOptions options;
+  options.kp = FLAGS_pd_kp;
+  options.kd = FLAGS_pd_kd;
+  options.rate = ParseChoice("pd_rate", FLAGS_pd_rate,
+                             {PdRate::kSampled, PdRate::kContinuous}, PdRateName);
+  options.ankle_torque_limit_nm = FLAGS_pd_ankle_torque_limit_nm;
+  options.knee_hip_torque_limit_nm = FLAGS_pd_knee_hip_torque_limit_nm;
+  options.feedforward = FLAGS_pd_feedforward;
+  options.reference =
+      ParseChoice("pd_reference", FLAGS_pd_reference,
+                  {PdReference::kTimeSinceImpact, PdReference::kHipPhase}, PdReferenceName);
+  options.past_end = ParseChoice("pd_past_end", FLAGS_pd_past_end,
+                                 {PdPastEnd::kHold, PdPastEnd::kExtrapolate}, PdPastEndName);
+  if (const std::optional<OptionError> error = options.Validate()) {
+    // Every field is the flag's name without "pd_".
+    tools::FlagError("pd_" + error->field, error->message);
+  }
+  return options;
+}
+
 // The controller factory: one branch per --controller value.  `gait` must
 // outlive the controller.
 std::unique_ptr<Controller> MakeController(const std::string& name, const Gait& gait) {
-  if (name == "pd") {
-    PdGains gains;
-    gains.kp = FLAGS_pd_kp;
-    gains.kd = FLAGS_pd_kd;
-    gains.feedforward = FLAGS_pd_feedforward;
-    if (const std::optional<OptionError> error = gains.Validate()) {
-      tools::FlagError("pd_" + error->field, error->message);
-    }
-    return std::make_unique<PdController>(gait, gains);
-  }
+  if (name == "pd") return std::make_unique<PdController>(gait, PdOptionsFromFlags());
   if (name == "rhc") {
     RhcOptions options;
     if (FLAGS_rhc_setting == "paper") {

@@ -5,8 +5,11 @@
 // The simulator calls Compute() on the global grid t = k * control_period_s
 // and once more just after each impact (with the relabelled post-impact
 // state); the torque it returns is held constant until the next call (zero-
-// order hold).  A controller sees the state in the current stance labels
-// (docs/conventions.md), never the world position of the robot.
+// order hold).  A continuous controller (continuous() true: a law u(t, x)
+// with no rate of its own, such as an analog servo) is also called at every
+// RK4 stage, so that its torque is part of the closed loop's right-hand side
+// instead of being held.  A controller sees the state in the current stance
+// labels (docs/conventions.md), never the world position of the robot.
 #ifndef BIPED_CONTROLLER_H_
 #define BIPED_CONTROLLER_H_
 
@@ -31,8 +34,11 @@ class Controller {
   virtual ~Controller() = default;
   // Short name written to the summary: "pd", "rhc".
   virtual std::string name() const = 0;
-  // Torques u1..u5 (N*m) to hold until the next call.
+  // Torques u1..u5 (N*m) to hold until the next call (at the input's state,
+  // for a continuous controller).
   virtual Vec5<double> Compute(const ControllerInput& in) = 0;
+  // True: evaluate Compute() at every RK4 stage (see above).
+  virtual bool continuous() const { return false; }
   // Extra fields for the summary JSON (e.g. the RHC's largest dynamics
   // defect).  Called inside the summary object: write Key(...).Value(...)
   // pairs only.

@@ -3,59 +3,118 @@
 //
 //   u_i = sat_i( Kp (q*_i(s) - q_i) + Kd (qd*_i(s) - qd_i) [+ u*_i(s)] ),
 //
-// where (q*, qd*, u*)(s) is the gait (InterpolateGait) at the time since the
-// last impact s, Kp = 1000 and Kd = 10 for all joints (§4.4), and sat_i clips
-// to TorqueBounds::Control() (|u1| <= 50 N*m at the ankle, |u_i| <= 500 N*m
-// elsewhere, §4).  The gait is indexed by time, so a step that lasts longer
-// than the gait's T keeps tracking the gait's final (pre-impact) state
-// q*(N), qd*(N) (InterpolateGait clamps s to [0, T]) until the swing foot
-// lands.
-//
-// The feedforward term u*(s) (the gait's own torque) is optional; the paper
-// does not say whether its PD servo has one.  It is on by default: the
-// paper's PD walks for 6 s without a push, and on the gaits we have only the
-// feedforward variant walks at all (without it the servo lags the gait by
-// u*/Kp, up to 0.065 rad at the stance hip, and the first impact lands far
-// from the gait; README, "PD servo").
+// where (q*, qd*, u*)(s) is the gait at the phase s.  §4.4 gives the gains
+// and little else: "each joint has a stiff PD controller to track the optimal
+// gait.  We use 1000 as the proportional gains and 10 as the derivative gains
+// for all joints."  What it leaves open is an option here (PdOptions), each
+// with the sentence it reads: the servo's rate, the torque saturation sat_i,
+// the feedforward u*(s), what indexes the reference (s), and the reference
+// past the gait's end.
 #ifndef BIPED_PD_CONTROLLER_H_
 #define BIPED_PD_CONTROLLER_H_
 
+#include <limits>
 #include <optional>
 #include <string>
 
-#include "biped/bounds.h"
 #include "biped/controller.h"
 #include "biped/gait.h"
+#include "biped/gait_reference.h"
+#include "biped/model.h"
 #include "biped/option_error.h"
 
 namespace biped {
 
-struct PdGains {
-  // §4.4: "1000 as the proportional gains and 10 as the derivative gains for
-  // all joints" (N*m/rad and N*m*s/rad).
+// How often the servo acts.
+enum class PdRate {
+  // Sampled on the simulator's control grid (SimulationOptions::
+  // control_period_s: 10 ms by default, 1 ms for a servo loop) and held in
+  // between, like every controller of the simulator.
+  kSampled,
+  // A continuous law: the torque is part of the closed loop's right-hand
+  // side, evaluated at every RK4 stage (Controller::continuous()).  Once per
+  // RK4 step would only be the 1 ms sampled servo again (the step is 1 ms).
+  kContinuous,
+};
+const char* PdRateName(PdRate rate);  // "sampled", "continuous"
+
+// What indexes the reference.
+enum class PdReference {
+  // s = the time since the last impact.
+  kTimeSinceImpact,
+  // s = GaitReference::NearestTime(p_hip,x(q)): the gait's time whose posture
+  // has the hip where the robot's is, as the RHC picks its nearest state
+  // xo(t') (§3.2).
+  kHipPhase,
+};
+const char* PdReferenceName(PdReference reference);  // "time", "hip_x"
+
+// The reference once s is past the gait's T (a step that lasts longer than
+// the gait's, or a hip ahead of the gait's last posture).
+enum class PdPastEnd {
+  // The gait's final (pre-impact) state q*(N), qd*(N), u*(N), held until the
+  // swing foot lands (InterpolateGait clamps s to [0, T]).
+  kHold,
+  // The pre-impact motion continued, q*(N) + (s - T) qd*(N), qd*(N)
+  // (GaitReference::StateAt, the RHC's reading); with kHipPhase, s goes past
+  // T at the gait's final hip speed.
+  kExtrapolate,
+};
+const char* PdPastEndName(PdPastEnd past_end);  // "hold", "extrapolate"
+
+struct PdOptions {
+  // §4.4: "We use 1000 as the proportional gains and 10 as the derivative
+  // gains for all joints" (N*m/rad and N*m*s/rad).
   double kp = 1000.0;
   double kd = 10.0;
-  // Adds the gait's torque u*(s) to the PD law (see the file comment).
+  // §4.4: "each joint has a stiff PD controller": no rate is given; §4's
+  // "Tc is chosen as 10 ms" is the RHC's horizon, not a servo period.
+  PdRate rate = PdRate::kSampled;
+  // §4: "umax and umin are the same as listed in Table 2, except for the
+  // range of actuated ankle torque u1, which is [-50, 50]" is said of the
+  // RHC; for the PD it may hold, or Table 2's 500, or nothing.  N*m, >= 0;
+  // +inf: no limit (0: Table 2's passive ankle of the gait).
+  double ankle_torque_limit_nm = 50.0;
+  // Table 2: "umin -[0.0, 500, 500, 500, 500], umax [0.0, 500, 500, 500,
+  // 500]" (the gait's), on u2..u5 (knees and hips).  N*m, > 0; +inf: none.
+  double knee_hip_torque_limit_nm = 500.0;
+  // §4.4: "to track the optimal gait": the gait's own torque u*(s) added to
+  // the PD law, or not.
   bool feedforward = true;
+  // §4.4: "to track the optimal gait": by time, or by the phase the RHC uses.
+  PdReference reference = PdReference::kTimeSinceImpact;
+  // Not said: the gait ends at T.
+  PdPastEnd past_end = PdPastEnd::kHold;
 
-  // The first invalid field, or nothing: the gains are finite and >= 0.
+  // The first invalid field, or nothing: the gains finite and >= 0, the
+  // ankle limit >= 0 and the knee/hip limit > 0 (either may be +inf).
   std::optional<OptionError> Validate() const;
 };
 
 class PdController : public Controller {
  public:
-  // `gait` must outlive the controller; the gains must be valid (CHECK).
-  PdController(const Gait& gait, const PdGains& gains,
-               const TorqueBounds& limits = TorqueBounds::Control());
+  // `gait` must outlive the controller; the options must be valid (CHECK).
+  PdController(const Gait& gait, const PdOptions& options);
 
   std::string name() const override { return "pd"; }
+  bool continuous() const override { return options_.rate == PdRate::kContinuous; }
   Vec5<double> Compute(const ControllerInput& in) override;
+  // pd_kp, pd_kd, pd_rate, pd_ankle_torque_limit_nm and
+  // pd_knee_hip_torque_limit_nm (null: none), pd_feedforward, pd_reference,
+  // pd_past_end, pd_saturated_calls.
   void WriteSummaryFields(JsonWriter* json) const override;
+
+  // The phase s of the reference at this input (see PdReference, PdPastEnd).
+  double Phase(const ControllerInput& in) const;
 
  private:
   const Gait& gait_;
-  const PdGains gains_;
-  const TorqueBounds limits_;
+  const PdOptions options_;
+  const BipedModel model_;  // Table 1: the controller's model, for p_hip,x
+  const GaitReference reference_;
+  Vec5<double> u_max_;             // the saturation, +-u_max_
+  double end_hip_x_ = 0.0;         // p_hip,x at the gait's end (m) ...
+  double end_hip_vx_ = 0.0;        // ... and its rate there (m/s)
   int saturated_calls_ = 0;  // calls where at least one torque was clipped
 };
 

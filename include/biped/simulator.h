@@ -12,7 +12,11 @@
 // t_k = k * control_period_s (k times the period, never accumulated), the two
 // ends of the push [impulse_time_s, impulse_time_s + impulse_duration_s), and
 // the end of the run.  The controller is called on the grid and once more
-// just after each impact; its torque is held until the next call.  The push
+// just after each impact; its torque is held until the next call, except for
+// a continuous controller (Controller::continuous()), whose law is evaluated
+// at every RK4 stage: the closed loop is then the ODE qdd = f(x, u(t, x)),
+// integrated to RK4's order, and sum_sq_torque integrates u^T u by the same
+// stages.  The push
 // is F = (impulse_ns / impulse_duration_s, 0) N at the hip (docs/conventions.md:
 // 100 * I N over 0.01 s).
 //
@@ -132,7 +136,8 @@ struct InitialState {
 };
 
 // One row per controller call (plus the final state), docs/conventions.md.  The
-// state is the state at t; u and fx_ext are held from t to the next row.
+// state is the state at t; u and fx_ext are held from t to the next row (a
+// continuous controller's u is its torque at t; it changes in between).
 struct TimeSeriesRow {
   double t = 0.0;
   bool left_leg_in_stance = true;

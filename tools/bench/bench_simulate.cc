@@ -5,7 +5,7 @@
 //   build/tools/bench_simulate --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 //
 // Gaits: the exactly periodic test gait of tests/test_gait.h, which the PD
-// walks for the whole 6 s (10 ms and 1 ms control periods), and
+// walks for the whole 6 s (10 ms and 1 ms control periods, and continuous), and
 // data/gait_vd0.5.csv (or the file named by the environment variable
 // BIPED_GAIT).  Counters: "simulated_s" (a run that fell early would flatter
 // the speed), "steps", and "x_real_time" = simulated time / wall time.
@@ -21,14 +21,18 @@
 namespace biped {
 namespace {
 
+// control_period_s: the sampled servo's period; 0: the continuous servo
+// (evaluated at every RK4 stage) with rows every 10 ms.
 void SimulatePd(benchmark::State& state, const Gait& gait, double control_period_s) {
   SimulationOptions options;  // 6 s, RK4 step 1 ms
-  options.control_period_s = control_period_s;
+  options.control_period_s = control_period_s > 0.0 ? control_period_s : 0.01;
+  PdOptions pd_options;  // Kp 1000, Kd 10, feedforward
+  pd_options.rate = control_period_s > 0.0 ? PdRate::kSampled : PdRate::kContinuous;
   InitialState start;
   start.state = {gait.nodes.front().q, gait.nodes.front().qd};
   SimulationResult result;
   for (auto _ : state) {
-    PdController pd(gait, PdGains());  // Kp 1000, Kd 10, feedforward
+    PdController pd(gait, pd_options);
     result = Simulate(options, start, start.state, &pd);
     benchmark::DoNotOptimize(result.sum_sq_torque);
   }
@@ -43,6 +47,9 @@ void BM_TestGait(benchmark::State& state) {
 }
 void BM_TestGait1kHz(benchmark::State& state) {
   SimulatePd(state, testing::MakeTestGait(), 0.001);
+}
+void BM_TestGaitContinuous(benchmark::State& state) {
+  SimulatePd(state, testing::MakeTestGait(), 0.0);
 }
 void BM_DataGait(benchmark::State& state) {
   const char* env = std::getenv("BIPED_GAIT");
@@ -59,6 +66,7 @@ void BM_DataGait(benchmark::State& state) {
 
 BENCHMARK(BM_TestGait)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TestGait1kHz)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TestGaitContinuous)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DataGait)->Unit(benchmark::kMillisecond);
 
 }  // namespace
