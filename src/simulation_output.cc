@@ -21,7 +21,7 @@ std::vector<std::string> TimeSeriesColumns() {
   }
   for (const char* name : {"hip_x", "hip_x_rel", "hip_vx", "xcop", "fx_ext", "pitch",
                            "pitch_rate", "hip_y", "stance_foot_x", "swing_foot_y", "f1h", "f1v",
-                           "steps"}) {
+                           "steps", "com_x", "com_x_rel", "com_y", "com_vx", "com_vy"}) {
     names.push_back(name);
   }
   return names;
@@ -43,7 +43,11 @@ std::string FormatTimeSeriesCsv(const SimulationResult& result) {
                            row.f1h, row.f1v}) {
       out += "," + FormatDouble(v);
     }
-    out += "," + std::to_string(row.steps) + "\n";
+    out += "," + std::to_string(row.steps);
+    for (const double v : {row.com_x, row.com_x_rel, row.com_y, row.com_vx, row.com_vy}) {
+      out += "," + FormatDouble(v);
+    }
+    out += "\n";
   }
   return out;
 }

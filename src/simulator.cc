@@ -122,6 +122,9 @@ class Run {
     return {x0.q + h / 6.0 * (x0.qd + 2.0 * x2.qd + 2.0 * x3.qd + x4.qd),
             x0.qd + h / 6.0 * (a0 + 2.0 * a2 + 2.0 * a3 + a4)};
   }
+  // The whole robot's centre of mass (stance ankle at the origin) and its
+  // velocity: the links' (model.h), weighted by the simulated robot's masses.
+  void CentreOfMass(const RobotState& x, Vec2<double>* position, Vec2<double>* velocity) const;
   // Where the points the checks look at are, from one evaluation of the link
   // angles' sines and cosines: p = sum_i c_i (sin theta_i, cos theta_i) with
   // the model's coefficients (model.h).  BipedModel::Position would evaluate
@@ -272,12 +275,34 @@ void Run::FillKinematics(TimeSeriesRow* row) const {
   row->hip_x = stance_foot_x_ + at_.hip_x;
   row->hip_y = at_.hip_y;
   row->hip_vx = model_.Velocity(Point::kHip, x_.q, x_.qd)(0);
+  Vec2<double> com, com_velocity;
+  CentreOfMass(x_, &com, &com_velocity);
+  row->com_x_rel = com(0);
+  row->com_x = stance_foot_x_ + com(0);
+  row->com_y = com(1);
+  row->com_vx = com_velocity(0);
+  row->com_vy = com_velocity(1);
   row->stance_foot_x = stance_foot_x_;
   row->swing_foot_y = at_.swing_foot_y;
   row->fx_ext = force_(0);
   const ThighPitch pitch = LeftThighPitch(x_.q, x_.qd, left_leg_in_stance_);
   row->pitch = pitch.pitch_rad;
   row->pitch_rate = pitch.rate_radps;
+}
+
+void Run::CentreOfMass(const RobotState& x, Vec2<double>* position,
+                       Vec2<double>* velocity) const {
+  const ModelParameters& p = model_.parameters();
+  const double mass_kg[kNumJoints] = {p.calf.mass_kg, p.thigh.mass_kg, p.torso.mass_kg,
+                                      p.thigh.mass_kg, p.calf.mass_kg};
+  position->setZero();
+  velocity->setZero();
+  for (int k = 0; k < kNumJoints; ++k) {
+    *position += mass_kg[k] * model_.Position(LinkCom(k), x.q);
+    *velocity += mass_kg[k] * model_.Velocity(LinkCom(k), x.q, x.qd);
+  }
+  *position /= model_.total_mass_kg();
+  *velocity /= model_.total_mass_kg();
 }
 
 void Run::CloseRowInterval(double t) {

@@ -173,6 +173,13 @@ TEST_F(SimulateToolTest, PdFlagsReachTheControllerAndItsSummary) {
   const auto sampled = RunTool("simulate", pd + " --pd_rate=sampled");
   ASSERT_EQ(sampled.exit_code, 0) << sampled.err;
   EXPECT_NE(ParseJson(sampled.out)["sum_sq_torque"].number, summary["sum_sq_torque"].number);
+  // The time series has the centre of mass.
+  const Csv csv = ParseCsv(testing::ReadFile(csv_path_));
+  for (const char* column : {"com_x", "com_x_rel", "com_y", "com_vx", "com_vy"}) {
+    EXPECT_GE(csv.Column(column), 0) << column;
+  }
+  EXPECT_NEAR(csv.Number(0, "com_x"), csv.Number(0, "stance_foot_x") + csv.Number(0, "com_x_rel"),
+              1e-12);
 }
 
 TEST_F(SimulateToolTest, RhcIsTheDefaultAndReportsItsSolves) {

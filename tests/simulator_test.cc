@@ -505,6 +505,55 @@ TEST(SimulatorTest, ContinuousPdConvergesWithTheStep) {
   EXPECT_EQ(coarse.solve_us.size(), coarse.rows.size() - 1);
 }
 
+// --- The centre of mass ----------------------------------------------------------------
+// The time series' centre of mass against one built here from the joints'
+// positions and Table 1's lcm (docs/conventions.md §3), and its velocity
+// against a central difference of that along qd.  With torso x1.5 the
+// simulated robot's masses count.
+TEST(SimulatorTest, CentreOfMassIsTheLinksMassWeightedMean) {
+  const Gait gait = testing::MakeTestGait();
+  PdController pd(gait, SampledPd());
+  SimulationOptions options;
+  options.duration_s = 1.2;
+  options.torso_mass_scale = 1.5;
+  options.fall = Permissive();
+  InitialState start;
+  start.state = {gait.nodes.front().q, gait.nodes.front().qd};
+  const SimulationResult r = Simulate(options, start, std::nullopt, &pd);
+  ASSERT_GE(r.steps, 1);
+  const ModelParameters p = ModelParameters().WithTorsoMassScale(1.5);
+  const BipedModel model(p);
+  auto com = [&](const Vec5<double>& q) {
+    const Vec2<double> knee = model.Position(Point::kStanceKnee, q);
+    const Vec2<double> hip = model.Position(Point::kHip, q);
+    const Vec2<double> top = model.Position(Point::kTorsoTop, q);
+    const Vec2<double> swing_knee = model.Position(Point::kSwingKnee, q);
+    const Vec2<double> foot = model.Position(Point::kSwingFoot, q);
+    auto along = [](const Vec2<double>& from, const Vec2<double>& to, double d, double length) {
+      return Vec2<double>(from + (to - from) * d / length);
+    };
+    const Vec2<double> sum =
+        p.calf.mass_kg * along(knee, Vec2<double>::Zero(), p.calf.com_from_proximal_m,
+                               p.calf.length_m) +
+        p.thigh.mass_kg * along(hip, knee, p.thigh.com_from_proximal_m, p.thigh.length_m) +
+        p.torso.mass_kg * along(hip, top, p.torso.com_from_proximal_m, p.torso.length_m) +
+        p.thigh.mass_kg * along(hip, swing_knee, p.thigh.com_from_proximal_m, p.thigh.length_m) +
+        p.calf.mass_kg * along(swing_knee, foot, p.calf.com_from_proximal_m, p.calf.length_m);
+    return Vec2<double>(sum / (2 * p.calf.mass_kg + 2 * p.thigh.mass_kg + p.torso.mass_kg));
+  };
+  const double eps = 1e-6;
+  for (size_t i = 0; i < r.rows.size(); i += 7) {
+    const TimeSeriesRow& row = r.rows[i];
+    const Vec2<double> c = com(row.q);
+    EXPECT_NEAR(row.com_x_rel, c(0), 1e-12) << "row " << i;
+    EXPECT_NEAR(row.com_y, c(1), 1e-12) << "row " << i;
+    EXPECT_NEAR(row.com_x, row.stance_foot_x + row.com_x_rel, 1e-12) << "row " << i;
+    const Vec2<double> v = (com(row.q + eps * row.qd) - com(row.q - eps * row.qd)) / (2 * eps);
+    EXPECT_NEAR(row.com_vx, v(0), 1e-7) << "row " << i;
+    EXPECT_NEAR(row.com_vy, v(1), 1e-7) << "row " << i;
+  }
+}
+
 // --- Falls ---------------------------------------------------------------------------------
 TEST(SimulatorTest, PassiveRobotFallsAndTheRunStopsThere) {
   const Gait gait = testing::MakeTestGait();

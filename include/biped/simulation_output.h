@@ -14,7 +14,8 @@ namespace biped {
 
 // The time series' column names, in file order: the contract's
 // t,stance,q1..q5,qd1..qd5,u1..u5,hip_x,hip_x_rel,hip_vx,xcop,fx_ext,pitch,
-// pitch_rate, then hip_y,stance_foot_x,swing_foot_y,f1h,f1v,steps.
+// pitch_rate, then hip_y,stance_foot_x,swing_foot_y,f1h,f1v,steps and the
+// centre of mass com_x,com_x_rel,com_y,com_vx,com_vy.
 std::vector<std::string> TimeSeriesColumns();
 std::string FormatTimeSeriesCsv(const SimulationResult& result);
 

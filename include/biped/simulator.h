@@ -147,6 +147,10 @@ struct TimeSeriesRow {
   double hip_x_rel = 0.0;  // from the stance ankle (Fig. 5a)
   double hip_y = 0.0;
   double hip_vx = 0.0;
+  // The whole robot's centre of mass (the simulated robot's masses): world,
+  // from the stance ankle, height, and velocity.
+  double com_x = 0.0, com_x_rel = 0.0, com_y = 0.0;
+  double com_vx = 0.0, com_vy = 0.0;
   double stance_foot_x = 0.0;  // world
   double swing_foot_y = 0.0;
   double f1h = 0.0, f1v = 0.0;  // ground reaction at t (u and the force at t)
