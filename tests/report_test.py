@@ -7,7 +7,7 @@
     malformed input (file, JSON, field, figure, gait) fails with exit code 2
     and one line naming the file and what is wrong, leaving no REPORT.md (and
     an older one untouched).
-  * tools/experiments/experiments.py's limit search on a made-up survival
+  * the limit search (biped_experiments.limits) on a made-up survival
     function, monotonic and not.
   * protocol.on_e0_orbit against tests/rhc_closed_loop_test.cc's rule.
   * biped_experiments.kinematics against inspect_model.
@@ -25,8 +25,7 @@ import unittest
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TOOLS = os.path.join(ROOT, "tools")
 sys.path.insert(0, os.path.join(TOOLS, "experiments"))
-import experiments  # noqa: E402
-from biped_experiments import kinematics, protocol  # noqa: E402
+from biped_experiments import kinematics, limits, protocol  # noqa: E402
 
 MAKE_REPORT = os.path.join(TOOLS, "experiments", "make_report.py")
 
@@ -300,7 +299,7 @@ class LimitSearchTest(unittest.TestCase):
         def survives(value):
             ok = survives_at(value)
             return ok, {"fell": not ok, "fall_reason": None if ok else "slip"}
-        return experiments.find_limit(survives, self.SEARCH, self.serial_map)
+        return limits.find_limit(survives, self.SEARCH, self.serial_map)
 
     def test_monotonic(self):
         found = self.search(lambda v: v <= 23.2)

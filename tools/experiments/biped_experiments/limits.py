@@ -1,0 +1,79 @@
+"""The robustness searches of the experiments: the largest disturbance a
+controller survives, by a coarse scan of a protocol.SearchRange then
+bisection, with survival above a fall (non-monotonic) noted.
+
+  result = find_limit(survives, protocol.LIMIT_RANGES["impulse_ns"], parallel_map)
+
+survives(value) -> (bool, brief) runs one simulation; parallel_map(function,
+items) runs a scan's values (and the bisections) at once, e.g.
+runner.thread_map.  Used by experiments.py's limits and by pd_study.py.
+"""
+import dataclasses
+
+# What a search keeps of each scan and bisection run (a simulate summary's
+# fields).
+BRIEF_FIELDS = ("fell", "fall_reason", "fall_time", "steps", "sum_sq_torque")
+
+def bisect(survives, good, bad, tolerance):
+    """Narrows [good (survived), bad (fell)] to tolerance; returns
+    (good, bad, {value: brief} of the runs made)."""
+    runs = {}
+    while abs(bad - good) > tolerance:
+        middle = 0.5 * (good + bad)
+        survived, brief = survives(middle)
+        runs[middle] = brief
+        if survived:
+            good = middle
+        else:
+            bad = middle
+    return good, bad, runs
+
+
+def find_limit(survives, search, parallel_map):
+    """The largest value the controller survives, from `search.lo` up.
+
+    survives(value) -> (bool, brief).  The scan runs the whole grid (through
+    parallel_map) so that a survival above a fall shows up: the result's
+    "limit" is the boundary below the first fall (every scanned value up to it
+    survived), "non_monotonic_survivals" the scanned values that survived
+    above a fall, and "largest_survived" the boundary above the largest
+    surviving scan value (equal to "limit" when survival is monotonic)."""
+    grid = search.grid()
+    scan = list(zip(grid, parallel_map(survives, grid)))
+    result = {"range": dataclasses.asdict(search),
+              "scan": [dict(value=v, **brief) for v, (_, brief) in scan]}
+    survived = [v for v, (ok, _) in scan if ok]
+    fell = [v for v, (ok, _) in scan if not ok]
+    result["non_monotonic_survivals"] = [v for v in survived if fell and v > fell[0]]
+    if not fell:
+        result.update(limit=None, first_fall=None, largest_survived=None,
+                      note=f"survived the whole range (up to {search.hi:g})")
+        return result
+    if fell[0] == grid[0]:
+        result.update(limit=None, first_fall=fell[0], largest_survived=None,
+                      note=f"fell at the low end ({search.lo:g})")
+        result["first_fall_run"] = dict(scan)[fell[0]][1]
+        return result
+    below_first_fall = max(v for v in survived if v < fell[0])
+    brackets = [(below_first_fall, fell[0])]
+    top = max(survived)
+    above_top = [v for v in fell if v > top]
+    if result["non_monotonic_survivals"] and above_top:
+        brackets.append((top, min(above_top)))
+    bisections = parallel_map(lambda b: bisect(survives, b[0], b[1], search.tolerance), brackets)
+    briefs = {v: brief for v, (_, brief) in scan}
+    for _, _, runs in bisections:
+        briefs.update(runs)
+    limit, first_fall, _ = bisections[0]
+    result.update(limit=limit, first_fall=first_fall,
+                  limit_run=briefs[limit], first_fall_run=briefs[first_fall],
+                  bisection=[dict(value=v, **b) for v, b in sorted(briefs.items())
+                             if v not in grid])
+    if len(bisections) > 1:
+        result["largest_survived"] = bisections[1][0]
+        result["largest_survived_first_fall"] = bisections[1][1]
+    elif result["non_monotonic_survivals"]:
+        result["largest_survived"] = top  # it survived the end of the range
+    else:
+        result["largest_survived"] = limit
+    return result
