@@ -10,8 +10,9 @@ run recorded (its disturbance, its flags), not typed values.
 
 Figures (the paper's numbers): Fig. 3 for the literal and the landing-clearance
 gait; for E1, E2, E3 (RHC, pinned foot) the stick diagram every 50 ms with the
-left thigh's phase portrait (Figs. 4, 6, 8) and the hip position relative to
-the stance ankle, the hip velocity and xcop versus time (Figs. 5, 7); the RHC's
+left thigh's phase portrait (Figs. 4, 6, 8) and the hip's and the centre of
+mass's position relative to the stance ankle, their velocities and xcop versus
+time (Figs. 5, 7: the manifest adds each one's range and velocity peaks); the RHC's
 and the PD's torques at 17 N*s; an animated GIF of E1.  Falls are marked.
 A bad flag or input: one line naming it, exit 2.
 """
@@ -222,16 +223,36 @@ def pulled_spans(t, f1v):
     return spans
 
 
+def hip_and_com(run):
+    """What Figs. 5 and 7 could plot, hip or centre of mass, from the run's
+    rows: each one's x range relative to the stance ankle, and its largest ẋ
+    before the push and from the push on (with its time)."""
+    col = run.col
+    push = run.push[0] if run.push else math.inf
+    found = {}
+    for point, x, vx in (("hip", "hip_x_rel", "hip_vx"), ("com", "com_x_rel", "com_vx")):
+        before = [v for t, v in zip(col["t"], col[vx]) if t < push]
+        after = [(v, t) for t, v in zip(col["t"], col[vx]) if t >= push]
+        peak = max(after) if after else (None, None)
+        found[point] = {"x_rel_min": min(col[x]), "x_rel_max": max(col[x]),
+                        "max_vx_before_push": max(before) if before else None,
+                        "peak_vx_after_push": peak[0], "peak_time": peak[1]}
+    return found
+
+
 def figure_hip_xcop(run, title, png):
     col = run.col
     fig, axes = plt.subplots(3, 1, figsize=(10, 8), sharex=True)
     xcop = [x if f > 0 else math.nan for x, f in zip(col["xcop"], col["f1v"])]
-    panels = [(col["hip_x_rel"], "a) hip x relative to the stance ankle (m)"),
-              (col["hip_vx"], "b) hip ẋ (m/s)"),
-              (xcop, "c) xcop relative to the stance ankle (m), where f1v > 0")]
-    for ax, (values, label) in zip(axes, panels):
-        ax.plot(col["t"], values, lw=1.0)
-        ax.set_ylabel(label.split(") ")[1].split(",")[0], fontsize=9)
+    panels = [([("hip", col["hip_x_rel"]), ("centre of mass", col["com_x_rel"])],
+               "a) x of the hip and of the centre of mass, relative to the stance ankle (m)"),
+              ([("hip", col["hip_vx"]), ("centre of mass", col["com_vx"])],
+               "b) ẋ of the hip and of the centre of mass (m/s)"),
+              ([(None, xcop)], "c) xcop relative to the stance ankle (m), where f1v > 0")]
+    for ax, (curves, label) in zip(axes, panels):
+        for name, values in curves:
+            ax.plot(col["t"], values, lw=1.0, label=name)
+        ax.set_ylabel(label.split(") ")[1].split(",")[0].split(" of the")[0], fontsize=9)
         ax.set_title(label, fontsize=10, loc="left")
         ax.grid(alpha=0.3)
         mark_time_events(ax, run, label=ax is axes[0])
@@ -241,7 +262,7 @@ def figure_hip_xcop(run, title, png):
         axes[2].axvspan(start, end, color="0.8",
                         label="f1v ≤ 0: the pinned foot is pulled" if k == 0 else None)
     clip_axis(axes[2], xcop, XCOP_AXIS_LIMIT_M)
-    for ax in (axes[0], axes[2]):
+    for ax in axes:
         if ax.get_legend_handles_labels()[1]:
             ax.legend(fontsize=8, loc="lower right")
     axes[2].set_xlabel("t (s)")
@@ -331,11 +352,13 @@ def draw_one(spec, results, results_path, runs_dir, out_dir):
         return {"file": file_name, "paper_figure": paper_figure, "caption": caption}
     runs = [Run(n, results["runs"][n], runs_dir, results_path) for n in names]
     title = run_title(title, runs)
+    extra = {}
     if kind == "stick_phase":
         closed_loop_gait = results["gaits"][results["closed_loop_gait"]]["file"]
         figure_stick_phase(runs[0], closed_loop_gait, title, png)
     elif kind == "hip_xcop":
         figure_hip_xcop(runs[0], title, png)
+        extra = {"hip_and_com": hip_and_com(runs[0])}
     elif kind == "torques":
         figure_torques(runs, title, png)
     elif kind == "animation":
@@ -344,8 +367,8 @@ def draw_one(spec, results, results_path, runs_dir, out_dir):
         raise ValueError(f"unknown figure kind {kind}")
     caption = f"{title}. " + "; ".join(
         f"`{r.name}` ({r.flags_text()}): {r.fall_text()}" for r in runs) + "."
-    return {"file": file_name, "paper_figure": paper_figure, "caption": caption,
-            "runs": names}
+    return dict({"file": file_name, "paper_figure": paper_figure, "caption": caption,
+                 "runs": names}, **extra)
 
 
 def check_results(path, results):

@@ -13,7 +13,7 @@ GAIT_COLUMNS = ["t"] + [f"{s}{i}" for s in ("q", "qd", "qdd", "u") for i in JOIN
 # and §8, include/biped/simulation_output.h).
 SIMULATION_COLUMNS = (["t", "stance"] + [f"{s}{i}" for s in ("q", "qd", "u") for i in JOINTS]
                       + ["hip_x", "hip_x_rel", "hip_vx", "xcop", "fx_ext", "pitch",
-                         "pitch_rate", "stance_foot_x", "f1v"])
+                         "pitch_rate", "stance_foot_x", "f1v", "com_x_rel", "com_vx"])
 
 
 class InputError(Exception):
