@@ -25,7 +25,7 @@ import unittest
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TOOLS = os.path.join(ROOT, "tools")
 sys.path.insert(0, os.path.join(TOOLS, "experiments"))
-from biped_experiments import kinematics, limits, protocol  # noqa: E402
+from biped_experiments import kinematics, limits, pd_readings, protocol  # noqa: E402
 
 MAKE_REPORT = os.path.join(TOOLS, "experiments", "make_report.py")
 
@@ -58,6 +58,11 @@ PD_LIMIT_NS = 3.5
 # The made-up settings the controllers record; the report's labels must show them.
 RHC_HORIZON_S = 0.042
 PD_KP = 1234.0
+# The made-up PD study: the closest reading, its recorded sampling period, the
+# peaks of the figures' hip and centre of mass.
+STUDY_BEST = 13
+STUDY_PERIOD_S = 0.002
+HIP_PEAK_MPS, COM_PEAK_MPS = 2.68, 0.95
 
 
 def summary(flags, fell=False, cost=8000.0):
@@ -84,8 +89,43 @@ def summary(flags, fell=False, cost=8000.0):
         s.update(rhc_horizon_s=flags.get("rhc_horizon_s", RHC_HORIZON_S),
                  rhc_endpoint_scale=10000.0, rhc_max_iterations=3)
     else:
-        s.update(pd_kp=PD_KP, pd_kd=10.0, pd_feedforward=True)
+        s.update(pd_settings())
     return s
+
+
+def pd_settings(**changes):
+    """A PD's settings as its summary records them."""
+    return dict({"pd_kp": PD_KP, "pd_kd": 10.0, "pd_rate": "continuous",
+                 "pd_ankle_torque_limit_nm": 50.0, "pd_knee_hip_torque_limit_nm": 500.0,
+                 "pd_feedforward": True, "pd_reference": "time", "pd_past_end": "hold"},
+                **changes)
+
+
+def make_study():
+    """pd_study.py's output, every reading made up: reading STUDY_BEST is the
+    closest (17 N*s and x1.18), recorded as sampled every STUDY_PERIOD_S; the
+    default PD is reading 0."""
+    readings = []
+    for k, flags in enumerate(pd_readings.readings()):
+        best = k == STUDY_BEST
+        settings = pd_settings(pd_rate="sampled" if best else "continuous")
+        settings["options"] = {"control_period_s": STUDY_PERIOD_S if best else 0.01}
+        impulse = limit("pd", "pinned", "impulse_ns", 17.0 if best else 5.0, 17.25)
+        torso = limit("pd", "pinned", "torso_mass_scale", 1.18 if best else 1.1, 1.185)
+        at = {q: {"value": v, "fell": not best, "fall_reason": None if best else "scuffing",
+                  "fall_time": None if best else 3.0, "steps": 6, "sum_sq_torque": 9000.0}
+              for q, v in pd_readings.TARGETS.items()}
+        limits_found = {"impulse_ns": impulse, "torso_mass_scale": torso}
+        readings.append({"index": k, "flags": flags, "settings": settings,
+                         "limits": limits_found, "at_targets": at,
+                         "score": pd_readings.score(limits_found)})
+    return {"contact": "pinned", "run_flags": protocol.RUN_FLAGS,
+            "searches": {q: vars(r) for q, r in pd_readings.SEARCHES.items()},
+            "targets": pd_readings.TARGETS, "within": pd_readings.WITHIN,
+            "scoring": pd_readings.SCORING, "readings": readings, "best": STUDY_BEST,
+            "past_end_variant": None,
+            "default_pd": {"label": "pd", "settings": readings[0]["settings"], "reading": 0},
+            "simulate_runs": 100, "elapsed_s": 2.5}
 
 
 def limit(controller, contact, quantity, value, first_fall):
@@ -146,10 +186,18 @@ class MakeReportTest(unittest.TestCase):
         self.manifest_path = os.path.join(self.figures_dir, "figures.json")
         self.report_path = os.path.join(self.folder, "REPORT.md")
         self.results = make_results(self.folder)
+        self.study_path = os.path.join(self.folder, "pd_study.json")
+        self.study = make_study()
         with open(os.path.join(self.figures_dir, "tiny.png"), "wb") as f:
             f.write(b"\x89PNG tiny")
+        point = {"x_rel_min": -0.2, "x_rel_max": 0.2, "max_vx_before_push": 0.7,
+                 "peak_time": 2.22}
         self.manifest = {"elapsed_s": 1.0, "figures": [
-            {"file": "tiny.png", "paper_figure": "Fig. 4", "caption": "a tiny figure"}]}
+            {"file": "tiny.png", "paper_figure": "Fig. 4", "caption": "a tiny figure"},
+            {"file": "tiny.png", "paper_figure": "Fig. 5", "caption": "hip and CoM",
+             "runs": ["rhc_E1_pinned"],
+             "hip_and_com": {"hip": dict(point, peak_vx_after_push=HIP_PEAK_MPS),
+                             "com": dict(point, peak_vx_after_push=COM_PEAK_MPS)}}]}
 
     def tearDown(self):
         self._tmp.cleanup()
@@ -159,11 +207,14 @@ class MakeReportTest(unittest.TestCase):
             json.dump(self.results, f)
         with open(self.manifest_path, "w") as f:
             json.dump(self.manifest, f)
+        with open(self.study_path, "w") as f:
+            json.dump(self.study, f)
 
     def make_report(self):
         return subprocess.run(
             [sys.executable, MAKE_REPORT, f"--results={self.results_path}",
-             f"--figures={self.manifest_path}", f"--out={self.report_path}"],
+             f"--pd_study={self.study_path}", f"--figures={self.manifest_path}",
+             f"--out={self.report_path}"],
             capture_output=True, text=True)
 
     def assert_fails_naming(self, *fragments):
@@ -210,6 +261,21 @@ class MakeReportTest(unittest.TestCase):
         for run in self.results["runs"].values():
             run["summary"]["options"]["impulse_time_s"] = 2.5
         self.assertIn("40 N·s push at 2.5 s", self.report())
+
+    def test_pd_study_and_hip_or_com(self):
+        report = self.report()
+        self.assertIn(f"| {STUDY_BEST} (closest) | sampled every {1000 * STUDY_PERIOD_S:g} ms",
+                      report)                                  # labels from the settings
+        self.assertIn("| 0 (default `pd`) |", report)
+        self.assertIn(f"Reading {STUDY_BEST} comes within 25% of both", report)  # x1.18: 10 %
+        self.assertIn(f"hip {HIP_PEAK_MPS:.2f} m/s, centre of mass {COM_PEAK_MPS:.2f} m/s",
+                      report)
+        self.assertIn("support the centre of mass", report)
+
+    def test_missing_pd_study(self):
+        self.write_inputs()
+        os.remove(self.study_path)
+        self.assert_fails_naming(self.study_path, "cannot read")
 
     def test_runs_of_one_controller_that_disagree(self):
         self.results["runs"]["rhc_E2_pinned"]["summary"]["rhc_horizon_s"] = 0.05

@@ -1,14 +1,16 @@
 #!/usr/bin/python3
 """Writes the reproduction report (report/REPORT.md) from the tools' output
-only: report/results.json (tools/experiments/experiments.py), the figure
-manifest report/figures/figures.json (tools/plotting/plot_report.py) and the
-two regenerated gait files that results.json names.  Nothing in the report is
+only: report/results.json (tools/experiments/experiments.py), the PD study
+report/pd_study.json (tools/experiments/pd_study.py), the figure manifest
+report/figures/figures.json (tools/plotting/plot_report.py) and the two
+regenerated gait files that results.json names.  Nothing in the report is
 typed by hand but the paper's own numbers (PAPER below) and the wording: every
 setting a label names (horizons, Sf scales, gains, pushes, contacts, jobs) is
 what the runs recorded in results.json.
 
   /usr/bin/python3 tools/experiments/make_report.py --results=report/results.json \\
-      --figures=report/figures/figures.json --out=report/REPORT.md
+      --pd_study=report/pd_study.json --figures=report/figures/figures.json \\
+      --out=report/REPORT.md
 
 A missing or malformed input (a file, a field, a figure) stops it with one
 line naming the file and what is wrong, exit code 2, and no report written;
@@ -19,7 +21,9 @@ import sys
 import time
 
 from biped_experiments import cli, files, kinematics, labels, protocol
+from biped_experiments.markdown import g4, table
 from biped_experiments.results import Node
+import fidelity_sections
 
 # The paper's numbers (§4, Table 2): the only values not read from our tools.
 PAPER = {
@@ -36,6 +40,8 @@ PAPER = {
     "xcop_region_m": 0.1,                         # §4.1: xcop inside [-0.1, 0.1]
     "solve_ms": 10.0,                             # §5: ~10 ms per RHC solve
     "solve_cpu": "Intel Xeon 3.20 GHz dual-core, 2 GB (§5)",
+    "fig5_position_axis_m": (-0.5, 0.5),          # Fig. 5a: x_com from -0.5 to 0.5 m
+    "fig5_velocity_axis_mps": (-0.5, 1.5),        # Fig. 5b: x-dot from -0.5 to 1.5 m/s
 }
 # Ours agrees with the paper when ours / paper is within 1 +- this.
 AGREEMENT_TOLERANCE = 0.1
@@ -64,23 +70,12 @@ def flags_text(node):
 
 # --- Formatting -----------------------------------------------------------------
 
-def g4(value):
-    return "—" if value is None else f"{value:.4g}"
-
-
 def ratio_text(ours, paper):
     return "—" if ours is None or not paper else f"{ours / paper:.3g}×"
 
 
 def agrees(ours, paper):
     return ours is not None and abs(ours / paper - 1.0) <= AGREEMENT_TOLERANCE
-
-
-def table(header, rows):
-    """A Markdown table; a '|' inside a cell (e.g. a fall_detail) is escaped."""
-    def line(cells):
-        return "| " + " | ".join(str(c).replace("|", "\\|") for c in cells) + " |"
-    return "\n".join([line(header), "|" + "---|" * len(header)] + [line(r) for r in rows])
 
 
 # --- The runs ---------------------------------------------------------------------
@@ -662,10 +657,12 @@ def protocol_section(results, gaits, report_dir):
     return "\n".join(lines)
 
 
-def timing_line(results, manifest, job_started_at):
+def timing_line(results, study, manifest, job_started_at):
     timing = results["timing_s"]
     parts = [f"gaits {timing['gaits'].num():.1f} s", f"simulations "
-             f"{timing['simulations'].num():.1f} s", f"figures {manifest['elapsed_s'].num():.1f} s"]
+             f"{timing['simulations'].num():.1f} s",
+             f"the PD study {study['elapsed_s'].num():.1f} s",
+             f"figures {manifest['elapsed_s'].num():.1f} s"]
     text = "Measured on this run: " + ", ".join(parts)
     if job_started_at is not None:
         text += (f"; the whole job after the build, up to writing this report: "
@@ -689,8 +686,9 @@ def figures_section(manifest, manifest_path, report_dir):
     return "\n".join(parts)
 
 
-def build_report(results_path, figures_path, report_dir, job_started_at):
+def build_report(results_path, study_path, figures_path, report_dir, job_started_at):
     node = Node.read(results_path)
+    study = Node.read(study_path)
     manifest = Node.read(figures_path)
     results = Results(node)
     gaits = node["gaits"]
@@ -713,10 +711,12 @@ def build_report(results_path, figures_path, report_dir, job_started_at):
         "`tools/experiments/make_report.py`). The per-run time series and "
         f"summaries are under `{node['runs_dir'].string()}/` (not committed); "
         "`results.json` holds every summary the report uses.", "",
-        timing_line(node, manifest, job_started_at), "",
+        timing_line(node, study, manifest, job_started_at), "",
         protocol_section(results, gaits, report_dir),
         comparison_section(results, gaits, limits),
         cost_at_pd_limits_section(results, limits),
+        fidelity_sections.pd_reading_section(study, results, PAPER),
+        fidelity_sections.hip_or_com_section(manifest, PAPER),
         limits_section(results, limits),
         experiments_section(results),
         pd_section(results),
@@ -729,14 +729,15 @@ def build_report(results_path, figures_path, report_dir, job_started_at):
 def main():
     parser = cli.FlagParser(description=__doc__.splitlines()[0])
     parser.add_argument("--results", default="report/results.json")
+    parser.add_argument("--pd_study", default="report/pd_study.json")
     parser.add_argument("--figures", default="report/figures/figures.json")
     parser.add_argument("--out", default="report/REPORT.md")
     parser.add_argument("--job_started_at", type=float, default=None,
                         help="epoch seconds when the job started after the build (optional)")
     a = parser.parse_args()
     try:
-        text = build_report(a.results, a.figures, os.path.dirname(os.path.abspath(a.out)),
-                            a.job_started_at)
+        text = build_report(a.results, a.pd_study, a.figures,
+                            os.path.dirname(os.path.abspath(a.out)), a.job_started_at)
     except files.InputError as e:
         files.fail(e)
     files.write_text_atomically(a.out, text)

@@ -2,7 +2,8 @@
 # The main job of the README, on a fresh Debian 12 machine: installs what is
 # missing, builds in Release, then reproduces the paper's §4 end to end:
 # optimizes the gaits, runs every experiment (tools/experiments/experiments.py;
-# the protocol is tools/experiments/biped_experiments/protocol.py), draws every
+# the protocol is tools/experiments/biped_experiments/protocol.py), measures
+# every reading of §4.4's PD (tools/experiments/pd_study.py), draws every
 # figure (tools/plotting/plot_report.py) and writes report/REPORT.md
 # (tools/experiments/make_report.py).  Prints the wall time of the job after
 # the build.
@@ -25,10 +26,13 @@ elapsed() { awk -v a="$started_at" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f",
 echo "== Gaits and experiments ($jobs parallel simulations)" >&2
 "$python" tools/experiments/experiments.py --jobs="$jobs" reproduce --build_dir=build \
   --gait_flags=data/paper_gait.flags --out_dir="$runs_dir" --report_dir=report
+echo "== The PD study ($(elapsed) s so far)" >&2
+"$python" tools/experiments/pd_study.py --jobs="$jobs" --build_dir=build \
+  --results=report/results.json --out=report/pd_study.json
 echo "== Figures ($(elapsed) s so far)" >&2
 "$python" tools/plotting/plot_report.py --jobs="$jobs" --results=report/results.json \
   --runs_dir="$runs_dir/runs" --out_dir=report/figures
 echo "== Report ($(elapsed) s so far)" >&2
 "$python" tools/experiments/make_report.py --results=report/results.json \
-  --figures=report/figures/figures.json --out=report/REPORT.md --job_started_at="$started_at"
+  --pd_study=report/pd_study.json --figures=report/figures/figures.json --out=report/REPORT.md --job_started_at="$started_at"
 echo "== Done: report/REPORT.md; the job after the build took $(elapsed) s" >&2

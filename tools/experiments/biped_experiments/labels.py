@@ -48,11 +48,50 @@ def rhc_settings_text(summary):
             f"{summary['rhc_endpoint_scale'].num():g}")
 
 
+def pd_rate_text(summary):
+    """'continuous' or 'sampled every 10 ms'."""
+    rate = summary["pd_rate"].string()
+    if rate == "continuous":
+        return rate
+    return f"{rate} every {ms_text(summary['options']['control_period_s'].num())}"
+
+
+def pd_torque_limits_text(summary):
+    """'|u1| ≤ 50, |u2..u5| ≤ 500 N·m', '|u| ≤ 500 N·m', 'no torque limit' (a
+    limit recorded as null is none)."""
+    ankle = summary["pd_ankle_torque_limit_nm"].num_or_none()
+    others = summary["pd_knee_hip_torque_limit_nm"].num_or_none()
+    if ankle is None and others is None:
+        return "no torque limit"
+    if ankle == others:
+        return f"|u| ≤ {ankle:g} N·m"
+    return (f"|u1| {'unlimited' if ankle is None else f'≤ {ankle:g}'}, |u2..u5| "
+            f"{'unlimited' if others is None else f'≤ {others:g} N·m'}")
+
+
+def pd_feedforward_text(summary):
+    return "gait feedforward" if summary["pd_feedforward"].boolean() else "no feedforward"
+
+
+PD_REFERENCE_TEXT = {"time": "by time since impact", "hip_x": "by hip-x phase"}
+PD_PAST_END_TEXT = {"hold": "held past T", "extrapolate": "extrapolated past T"}
+
+
+def pd_reference_text(summary):
+    """'by time since impact, held past T'."""
+    reference, past_end = summary["pd_reference"], summary["pd_past_end"]
+    for node, known in ((reference, PD_REFERENCE_TEXT), (past_end, PD_PAST_END_TEXT)):
+        if node.string() not in known:
+            raise node.error(f"unknown value '{node.string()}' (known: {', '.join(known)})")
+    return f"{PD_REFERENCE_TEXT[reference.string()]}, {PD_PAST_END_TEXT[past_end.string()]}"
+
+
 def pd_settings_text(summary):
-    feedforward = "gait feedforward" if summary["pd_feedforward"].boolean() else \
-        "no feedforward"
-    return (f"Kp {summary['pd_kp'].num():g}, Kd {summary['pd_kd'].num():g}, {feedforward}, "
-            f"every {ms_text(summary['options']['control_period_s'].num())}")
+    """'Kp 1000, Kd 10, gait feedforward, continuous, |u1| ≤ 50, |u2..u5| ≤
+    500 N·m, reference by time since impact, held past T'."""
+    return (f"Kp {summary['pd_kp'].num():g}, Kd {summary['pd_kd'].num():g}, "
+            f"{pd_feedforward_text(summary)}, {pd_rate_text(summary)}, "
+            f"{pd_torque_limits_text(summary)}, reference {pd_reference_text(summary)}")
 
 
 # simulate's --controller -> the text of the settings its summary records.
@@ -60,7 +99,7 @@ SETTINGS_TEXT = {"rhc": rhc_settings_text, "pd": pd_settings_text}
 
 
 def settings_text(summary):
-    """'Tc = 30 ms, Sf scale 10000' or 'Kp 1000, Kd 10, gait feedforward, every 10 ms'."""
+    """'Tc = 30 ms, Sf scale 10000' or pd_settings_text's."""
     node = summary["controller"]
     kind = node.string()
     if kind not in SETTINGS_TEXT:
