@@ -78,7 +78,8 @@ class SimulateToolTest : public ::testing::Test {
 };
 
 TEST_F(SimulateToolTest, WritesTheTimeSeriesAndTheSummary) {
-  const auto r = RunTool("simulate", "--controller=pd --pd_feedforward --duration_s=2 --gait=" +
+  // Sampled: the torque is held between rows (checked below).
+  const auto r = RunTool("simulate", "--controller=pd --pd_rate=sampled --duration_s=2 --gait=" +
                                          gait_path_ + Outputs());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   // The summary file is what stdout says.

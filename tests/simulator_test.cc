@@ -65,6 +65,13 @@ InitialState NearImpact(const Gait& gait) {
   return start;
 }
 
+// The gait's post-impact state, left leg in stance.
+InitialState OnTheGait(const Gait& gait) {
+  InitialState start;
+  start.state = {gait.nodes.front().q, gait.nodes.front().qd};
+  return start;
+}
+
 // The PD sampled on the control grid, with the gait's feedforward: its torque
 // is held between rows.
 PdOptions SampledPd() {
@@ -228,34 +235,39 @@ TEST_F(PassiveMotionTest, WorldHipPositionIsContinuousAcrossTheImpact) {
 }
 
 // --- RK4 convergence ---------------------------------------------------------------
+// For the sampled PD (torque held over each step) and the continuous one
+// (the law at every stage) alike.
 TEST(SimulatorTest, HalvingTheStepChangesTheStateAfterOneSecondByLessThan1e6) {
   const Gait gait = testing::MakeTestGait();
-  PdOptions gains;
-  gains.feedforward = true;
-  InitialState start;
-  start.state = {gait.nodes.front().q, gait.nodes.front().qd};
-  auto run = [&](double step) {
-    SimulationOptions options;
-    options.duration_s = 1.0;
-    options.integration_step_s = step;
-    PdController pd(gait, gains);
-    return Simulate(options, start, std::nullopt, &pd);
-  };
-  const SimulationResult coarse = run(1e-3), fine = run(5e-4);
-  ASSERT_FALSE(coarse.fell) << coarse.fall_detail;
-  ASSERT_FALSE(fine.fell) << fine.fall_detail;
-  // One impact inside the second: the event location converges too.
-  ASSERT_EQ(coarse.steps, 1);
-  ASSERT_EQ(fine.steps, 1);
-  EXPECT_LT(std::abs(coarse.impacts[0].t - fine.impacts[0].t), 1e-6);
-  const TimeSeriesRow& a = coarse.rows.back();
-  const TimeSeriesRow& b = fine.rows.back();
-  ASSERT_EQ(a.t, 1.0);
-  ASSERT_EQ(b.t, 1.0);
-  const double change =
-      std::max((a.q - b.q).cwiseAbs().maxCoeff(), (a.qd - b.qd).cwiseAbs().maxCoeff());
-  EXPECT_LT(change, 1e-6);
-  RecordProperty("state_change_at_1s", FormatDouble(change));
+  const InitialState start = OnTheGait(gait);
+  for (const PdRate rate : {PdRate::kSampled, PdRate::kContinuous}) {
+    PdOptions pd_options = SampledPd();
+    pd_options.rate = rate;
+    auto run = [&](double step) {
+      SimulationOptions options;
+      options.duration_s = 1.0;
+      options.integration_step_s = step;
+      PdController pd(gait, pd_options);
+      return Simulate(options, start, std::nullopt, &pd);
+    };
+    const SimulationResult coarse = run(1e-3), fine = run(5e-4);
+    ASSERT_FALSE(coarse.fell) << coarse.fall_detail;
+    ASSERT_FALSE(fine.fell) << fine.fall_detail;
+    // One impact inside the second: the event location converges too.
+    ASSERT_EQ(coarse.steps, 1);
+    ASSERT_EQ(fine.steps, 1);
+    EXPECT_LT(std::abs(coarse.impacts[0].t - fine.impacts[0].t), 1e-6) << PdRateName(rate);
+    const TimeSeriesRow& a = coarse.rows.back();
+    const TimeSeriesRow& b = fine.rows.back();
+    ASSERT_EQ(a.t, 1.0);
+    ASSERT_EQ(b.t, 1.0);
+    const double change =
+        std::max((a.q - b.q).cwiseAbs().maxCoeff(), (a.qd - b.qd).cwiseAbs().maxCoeff());
+    EXPECT_LT(change, 1e-6) << PdRateName(rate);
+    EXPECT_NEAR(coarse.sum_sq_torque, fine.sum_sq_torque, 1e-6 * fine.sum_sq_torque)
+        << PdRateName(rate);
+    RecordProperty(std::string("state_change_at_1s_") + PdRateName(rate), FormatDouble(change));
+  }
 }
 
 // --- The push --------------------------------------------------------------------------
@@ -432,8 +444,7 @@ TEST(SimulatorTest, PdWithFeedforwardAtServoRateStaysOnAnExactGait) {
 // is far below it).
 TEST(SimulatorTest, ContinuousPdIsTheLimitOfEverFasterSampling) {
   const Gait gait = testing::MakeTestGait();
-  InitialState start;
-  start.state = {gait.nodes.front().q, gait.nodes.front().qd};
+  const InitialState start = OnTheGait(gait);
   auto run = [&](PdRate rate, double period_s) {
     PdOptions pd_options = SampledPd();
     pd_options.rate = rate;
@@ -468,41 +479,29 @@ TEST(SimulatorTest, ContinuousPdIsTheLimitOfEverFasterSampling) {
   RecordProperty("distance_at_0.25ms", FormatDouble(distance.back()));
 }
 
-// Halving the step changes a continuous run as little as a held one: the
-// stages see the law, not a value held over the step.
-TEST(SimulatorTest, ContinuousPdConvergesWithTheStep) {
+// A continuous controller's row holds its torque at the row's state, and only
+// the rows' calls are timed.
+TEST(SimulatorTest, ContinuousPdRowsHaveTheLawAtTheirState) {
   const Gait gait = testing::MakeTestGait();
   PdOptions pd_options = SampledPd();
   pd_options.rate = PdRate::kContinuous;
-  InitialState start;
-  start.state = {gait.nodes.front().q, gait.nodes.front().qd};
-  auto run = [&](double step) {
-    SimulationOptions options;
-    options.duration_s = 1.0;
-    options.integration_step_s = step;
-    PdController pd(gait, pd_options);
-    return Simulate(options, start, std::nullopt, &pd);
-  };
-  const SimulationResult coarse = run(1e-3), fine = run(5e-4);
-  ASSERT_FALSE(coarse.fell) << coarse.fall_detail;
-  ASSERT_FALSE(fine.fell) << fine.fall_detail;
-  const TimeSeriesRow& a = coarse.rows.back();
-  const TimeSeriesRow& b = fine.rows.back();
-  EXPECT_LT(std::max((a.q - b.q).cwiseAbs().maxCoeff(), (a.qd - b.qd).cwiseAbs().maxCoeff()),
-            1e-6);
-  EXPECT_NEAR(coarse.sum_sq_torque, fine.sum_sq_torque, 1e-6 * fine.sum_sq_torque);
-  // A row's torque is the law at the row's state (and only rows are timed).
   PdController pd(gait, pd_options);
-  for (size_t i = 0; i + 1 < coarse.rows.size(); i += 17) {
-    const TimeSeriesRow& row = coarse.rows[i];
+  SimulationOptions options;
+  options.duration_s = 1.0;
+  const InitialState start = OnTheGait(gait);
+  const SimulationResult r = Simulate(options, start, std::nullopt, &pd);
+  ASSERT_FALSE(r.fell) << r.fall_detail;
+  PdController law(gait, pd_options);
+  for (size_t i = 0; i + 1 < r.rows.size(); i += 17) {
+    const TimeSeriesRow& row = r.rows[i];
     ControllerInput in;
     in.t = row.t;
-    in.time_since_impact_s = row.t - (row.steps > 0 ? coarse.impacts[row.steps - 1].t : 0.0);
+    in.time_since_impact_s = row.t - (row.steps > 0 ? r.impacts[row.steps - 1].t : 0.0);
     in.q = row.q;
     in.qd = row.qd;
-    EXPECT_LT((pd.Compute(in) - row.u).norm(), 1e-9) << "row " << i;
+    EXPECT_LT((law.Compute(in) - row.u).norm(), 1e-9) << "row " << i;
   }
-  EXPECT_EQ(coarse.solve_us.size(), coarse.rows.size() - 1);
+  EXPECT_EQ(r.solve_us.size(), r.rows.size() - 1);
 }
 
 // --- The centre of mass ----------------------------------------------------------------
@@ -517,8 +516,7 @@ TEST(SimulatorTest, CentreOfMassIsTheLinksMassWeightedMean) {
   options.duration_s = 1.2;
   options.torso_mass_scale = 1.5;
   options.fall = Permissive();
-  InitialState start;
-  start.state = {gait.nodes.front().q, gait.nodes.front().qd};
+  const InitialState start = OnTheGait(gait);
   const SimulationResult r = Simulate(options, start, std::nullopt, &pd);
   ASSERT_GE(r.steps, 1);
   const ModelParameters p = ModelParameters().WithTorsoMassScale(1.5);
@@ -603,10 +601,11 @@ TEST(SimulatorTest, SwingFootBelowTheGroundBeforeArmingIsScuffing) {
 }
 
 TEST(SimulatorTest, PinnedContactRecordsWhatUnilateralContactCallsAFall) {
-  // A 40 N*s push on the test gait: the pinned foot has to be pulled down.
+  // A 40 N*s push on the test gait: the pinned foot has to be pulled down
+  // (under the sampled PD, whose torque is held through the push; the
+  // continuous one, on this gait and at this phase, keeps f1v > 0).
   const Gait gait = testing::MakeTestGait();
-  PdOptions gains;
-  gains.feedforward = true;
+  const PdOptions gains = SampledPd();
   SimulationOptions options;
   options.duration_s = 0.3;
   options.impulse_ns = 40.0;

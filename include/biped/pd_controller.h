@@ -9,7 +9,10 @@
 // for all joints."  What it leaves open is an option here (PdOptions), each
 // with the sentence it reads: the servo's rate, the torque saturation sat_i,
 // the feedforward u*(s), what indexes the reference (s), and the reference
-// past the gait's end.
+// past the gait's end.  tools/experiments/pd_study.py measures every reading
+// against §4.4's limits (17 N*s, +20 % torso); none comes within 25 % of
+// both, so the defaults are the most faithful reading, not the closest one
+// (README, "The PD servo's reading").
 #ifndef BIPED_PD_CONTROLLER_H_
 #define BIPED_PD_CONTROLLER_H_
 
@@ -67,21 +70,24 @@ struct PdOptions {
   // gains for all joints" (N*m/rad and N*m*s/rad).
   double kp = 1000.0;
   double kd = 10.0;
-  // §4.4: "each joint has a stiff PD controller": no rate is given; §4's
-  // "Tc is chosen as 10 ms" is the RHC's horizon, not a servo period.
-  PdRate rate = PdRate::kSampled;
+  // §4.4: "each joint has a stiff PD controller": no rate is given (§4's
+  // "Tc is chosen as 10 ms" is the RHC's horizon), so a servo law.
+  PdRate rate = PdRate::kContinuous;
   // §4: "umax and umin are the same as listed in Table 2, except for the
   // range of actuated ankle torque u1, which is [-50, 50]" is said of the
-  // RHC; for the PD it may hold, or Table 2's 500, or nothing.  N*m, >= 0;
-  // +inf: no limit (0: Table 2's passive ankle of the gait).
+  // RHC; for the PD it may hold, or Table 2's 500, or nothing.  The default:
+  // the same robot's actuators as the RHC's.  N*m, >= 0; +inf: no limit (0:
+  // Table 2's passive ankle of the gait).
   double ankle_torque_limit_nm = 50.0;
   // Table 2: "umin -[0.0, 500, 500, 500, 500], umax [0.0, 500, 500, 500,
   // 500]" (the gait's), on u2..u5 (knees and hips).  N*m, > 0; +inf: none.
   double knee_hip_torque_limit_nm = 500.0;
   // §4.4: "to track the optimal gait": the gait's own torque u*(s) added to
-  // the PD law, or not.
+  // the PD law, or not (without it no reading by time walks undisturbed).
   bool feedforward = true;
-  // §4.4: "to track the optimal gait": by time, or by the phase the RHC uses.
+  // §4.4: "to track the optimal gait", against §4.1's "the proposed method
+  // regulates the internal state of the robot instead of tracking the
+  // trajectories of the optimal gait": by time, or by the phase the RHC uses.
   PdReference reference = PdReference::kTimeSinceImpact;
   // Not said: the gait ends at T.
   PdPastEnd past_end = PdPastEnd::kHold;

@@ -126,6 +126,10 @@ def measure(runs, index, flags):
     return reading
 
 
+def progress(message):
+    print(f"pd_study: {message}", file=sys.stderr, flush=True)
+
+
 def study(runner):
     started = time.monotonic()
     runs = Runs(runner)
@@ -168,19 +172,15 @@ def closed_loop_gait(results_path):
     return results["gaits"][label]["file"].string()
 
 
-def progress(message):
-    print(f"pd_study: {message}", file=sys.stderr, flush=True)
-
-
 def main():
     parser = cli.FlagParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--jobs", type=int, default=os.cpu_count(),
-                        help="simulate processes at a time")
     parser.add_argument("--build_dir", default="build", help="where tools/simulate is")
     parser.add_argument("--results", default="report/results.json",
                         help="the reproduction's results: the study runs on its closed-loop gait")
     parser.add_argument("--gait", default="", help="the gait to run on instead of --results'")
     parser.add_argument("--out", default="report/pd_study.json")
+    parser.add_argument("--jobs", type=int, default=os.cpu_count(),
+                        help="simulate processes at a time")
     a = parser.parse_args()
     cli.at_least_one("jobs", a.jobs)
     try:

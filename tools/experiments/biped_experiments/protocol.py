@@ -73,7 +73,7 @@ CONTROLLERS = {
                            "the working Sf with the paper's Tc", experiments=True),
     "rhc-paper": Controller({"controller": "rhc", "rhc_setting": "paper"},
                             "the paper's literal Tc and Sf", experiments=True),
-    "pd": Controller({"controller": "pd"}, "§4.4's servo with the gait's feedforward",
+    "pd": Controller({"controller": "pd"}, "§4.4's servo as the PD study reads it",
                      pd_cases=True),
 }
 # The two controllers the paper compares (§4.4): their limits and costs are
