@@ -39,7 +39,10 @@ def limit_cell(limit):
 
 
 def cost_cell(run):
-    """∫uᵀu of the scan's run at a paper's point, or where it fell."""
+    """∫uᵀu of the scan's run at a paper's point, or where it fell (a dash:
+    not run, the reading falls undisturbed)."""
+    if run.value is None:
+        return "—"
     if run["fell"].boolean():
         return f"fell at {run['fall_time'].num():.2f} s"
     return f"{run['sum_sq_torque'].num():.1f}"
@@ -63,9 +66,15 @@ def reading_limits_text(entry):
             f"{limit_cell(limits['torso_mass_scale'])}; score {score_text(entry['score'])}")
 
 
+def walks_at(entry, quantity):
+    """Whether a reading walked the whole run at the paper's point."""
+    run = entry["at_targets"][quantity]
+    return run.value is not None and not run["fell"].boolean()
+
+
 def rhc_over_pd(entry, quantity, rhc_cost):
     run = entry["at_targets"][quantity]
-    if run["fell"].boolean():
+    if not walks_at(entry, quantity):
         return "—"
     return f"{rhc_cost / run['sum_sq_torque'].num():.2f}"
 
@@ -151,8 +160,7 @@ def verdict_lines(study, within, targets):
         line = (f"No reading comes within {within:.0%} of both of the paper's limits: no "
                 f"reading's torso limit exceeds ×{g4(max(torso))} "
                 f"(paper ×{targets['torso_mass_scale']:g})")
-        survivors = sorted(k for k, e in entries.items()
-                           if not e["at_targets"]["impulse_ns"]["fell"].boolean())
+        survivors = sorted(k for k, e in entries.items() if walks_at(e, "impulse_ns"))
         if survivors:
             line += (f", and the readings that survive {targets['impulse_ns']:g} N·s ("
                      f"{', '.join(f'{k:.0f}' for k in survivors)}) survive at most "

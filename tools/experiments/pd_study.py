@@ -18,6 +18,7 @@ A bad flag: one line naming it, exit 2; a tool failure: one line naming the
 run, exit 1.
 """
 import concurrent.futures
+import dataclasses
 import json
 import os
 import sys
@@ -81,27 +82,38 @@ class Runs:
 
 
 def search_limits(runs, reading):
-    """find_limit of every quantity for one reading: {quantity: result}."""
+    """find_limit of every quantity for one reading: {quantity: result}.  A
+    reading that falls undisturbed is not pushed: its searches are its
+    undisturbed run alone (a limit of none)."""
+    def survives(quantity, value):
+        name = protocol.run_name(f"pd-reading{reading['index']}",
+                                 protocol.case_name(quantity, value), pd_readings.CONTACT)
+        summary, own = runs.run(name, reading["flags"], quantity, value)
+        if own:
+            reading.setdefault("settings", pd_readings.settings(summary))
+        return not summary["fell"], {key: summary.get(key) for key in BRIEF_FIELDS}
+
+    walks, _ = survives("impulse_ns", UNDISTURBED["impulse_ns"])
+
     def series(quantity):
-        def survives(value):
-            name = protocol.run_name(f"pd-reading{reading['index']}",
-                                     protocol.case_name(quantity, value), pd_readings.CONTACT)
-            summary, own = runs.run(name, reading["flags"], quantity, value)
-            if own:
-                reading.setdefault("settings", pd_readings.settings(summary))
-            return not summary["fell"], {key: summary.get(key) for key in BRIEF_FIELDS}
-        return find_limit(survives, pd_readings.SEARCHES[quantity], thread_map)
+        search = pd_readings.SEARCHES[quantity]
+        if not walks:
+            search = dataclasses.replace(search, hi=search.lo)
+        return find_limit(lambda value: survives(quantity, value), search, thread_map)
 
     quantities = list(pd_readings.SEARCHES)
     return dict(zip(quantities, thread_map(series, quantities)))
 
 
 def at_target(limit, quantity):
-    """The scan's run at the paper's point (the grid has it)."""
+    """The scan's run at the paper's point (the grid has it), or None for a
+    reading that falls undisturbed."""
     target = pd_readings.TARGETS[quantity]
     for run in limit["scan"]:
         if run["value"] == target:
             return run
+    if limit["scan"][0]["fell"]:
+        return None
     raise AssertionError(f"{quantity}: the scan {pd_readings.SEARCHES[quantity]} misses {target}")
 
 

@@ -46,17 +46,23 @@ SCORING = ("the larger of the relative errors of the impulse limit (against 17 N
            "torso error (scale − 1, against +20 %)")
 
 
-def _search(lo, target, tolerance):
-    """A scan of 5 points lo .. 2 target - lo with the paper's point in the
-    middle (so that the scan's run there is the cost run), then bisection to
-    tolerance.  Few points: every run is a process (~30 ms of CPU)."""
-    step = (target - lo) / 2
-    return protocol.SearchRange(lo=lo, hi=lo + 4 * step, step=step, tolerance=tolerance)
+def _search(lo, target, steps_below, steps_above, tolerance):
+    """A scan from lo in steps of (target - lo) / steps_below, up to
+    steps_above steps beyond the paper's point (on the grid, so that the
+    scan's run there is the cost run), then bisection to tolerance."""
+    step = (target - lo) / steps_below
+    return protocol.SearchRange(lo=lo, hi=target + steps_above * step, step=step,
+                                tolerance=tolerance)
 
 
-# Bisection to 0.25 N*s and to 0.005 in the scale (issue 16).
-SEARCHES = {"impulse_ns": _search(0.0, TARGETS["impulse_ns"], 0.25),
-            "torso_mass_scale": _search(1.0, TARGETS["torso_mass_scale"], 0.005)}
+# Bisection to 0.25 N*s and to 0.005 in the scale (issue 16).  Survival in
+# the impulse is not monotonic (the continuous PD by time: it survives up to
+# 4.4 N*s, falls from 4.5 to 6.5, survives 7 to 10 and 18 N*s), so its scan
+# is fine enough to find the first fall (2.125 N*s; a coarser one puts the
+# limit at 10); survival in the torso scale was monotonic in every reading.
+# The scans stop 1.5 and 2 times the paper's disturbance from lo.
+SEARCHES = {"impulse_ns": _search(0.0, TARGETS["impulse_ns"], 8, 4, 0.25),
+            "torso_mass_scale": _search(1.0, TARGETS["torso_mass_scale"], 2, 2, 0.005)}
 
 # The summary fields a reading is recognized by (docs/conventions.md §8),
 # and the option a sampled servo's period is.
