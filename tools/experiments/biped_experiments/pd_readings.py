@@ -60,8 +60,9 @@ def _search(lo, target, steps_below, steps_above, tolerance):
 # 4.4 N*s, falls from 4.5 to 6.5, survives 7 to 10 and 18 N*s), so its scan
 # is fine enough to find the first fall (2.125 N*s; a coarser one puts the
 # limit at 10); survival in the torso scale was monotonic in every reading.
-# The scans stop 1.5 and 2 times the paper's disturbance from lo.
-SEARCHES = {"impulse_ns": _search(0.0, TARGETS["impulse_ns"], 8, 4, 0.25),
+# The scans stop 25 % and 100 % above the paper's disturbance (a reading that
+# survives the whole range is that far from it).
+SEARCHES = {"impulse_ns": _search(0.0, TARGETS["impulse_ns"], 8, 2, 0.25),
             "torso_mass_scale": _search(1.0, TARGETS["torso_mass_scale"], 2, 2, 0.005)}
 
 # The summary fields a reading is recognized by (docs/conventions.md §8),
