@@ -10,6 +10,7 @@
 
 #include "biped/gait.h"
 #include "biped/io.h"
+#include "biped/pd_controller.h"
 #include "gtest/gtest.h"
 #include "nlohmann/json.hpp"
 #include "test_gait.h"
@@ -76,7 +77,8 @@ class SimulateToolTest : public ::testing::Test {
 };
 
 TEST_F(SimulateToolTest, WritesTheTimeSeriesAndTheSummary) {
-  const auto r = RunTool("simulate", "--controller=pd --pd_feedforward --duration_s=2 --gait=" +
+  // Sampled: the torque is held between rows (checked below).
+  const auto r = RunTool("simulate", "--controller=pd --pd_rate=sampled --duration_s=2 --gait=" +
                                          gait_path_ + Outputs());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   // The summary file is what stdout says.
@@ -145,6 +147,40 @@ TEST_F(SimulateToolTest, DefaultsAreTheConventions) {
   EXPECT_EQ(summary.at("start").get<std::string>(), "gait");
   EXPECT_EQ(summary.at("pd_kp").get<double>(), 1000.0);
   EXPECT_EQ(summary.at("pd_kd").get<double>(), 10.0);
+  // The PD's other defaults are PdOptions'.
+  const PdOptions pd;
+  EXPECT_EQ(summary.at("pd_rate").get<std::string>(), PdRateName(pd.rate));
+  EXPECT_EQ(summary.at("pd_reference").get<std::string>(), PdReferenceName(pd.reference));
+  EXPECT_EQ(summary.at("pd_past_end").get<std::string>(), PdPastEndName(pd.past_end));
+  EXPECT_EQ(summary.at("pd_feedforward").get<bool>(), pd.feedforward);
+}
+
+TEST_F(SimulateToolTest, PdFlagsReachTheControllerAndItsSummary) {
+  const std::string pd =
+      "--controller=pd --duration_s=0.5 --pd_rate=continuous --pd_ankle_torque_limit_nm=inf "
+      "--pd_knee_hip_torque_limit_nm=300 --pd_feedforward=false --pd_reference=hip_x "
+      "--pd_past_end=extrapolate --gait=" + gait_path_;
+  const auto r = RunTool("simulate", pd + Outputs());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json summary = json::parse(r.out);
+  EXPECT_EQ(summary.at("pd_rate").get<std::string>(), "continuous");
+  EXPECT_TRUE(summary.at("pd_ankle_torque_limit_nm").is_null());  // inf: none
+  EXPECT_EQ(summary.at("pd_knee_hip_torque_limit_nm").get<double>(), 300.0);
+  EXPECT_FALSE(summary.at("pd_feedforward").get<bool>());
+  EXPECT_EQ(summary.at("pd_reference").get<std::string>(), "hip_x");
+  EXPECT_EQ(summary.at("pd_past_end").get<std::string>(), "extrapolate");
+  // The flags change the run: the same run sampled is another run.
+  const auto sampled = RunTool("simulate", pd + " --pd_rate=sampled");
+  ASSERT_EQ(sampled.exit_code, 0) << sampled.err;
+  EXPECT_NE(json::parse(sampled.out).at("sum_sq_torque").get<double>(),
+            summary.at("sum_sq_torque").get<double>());
+  // The time series has the centre of mass.
+  const Csv csv = ParseCsv(testing::ReadFile(csv_path_));
+  for (const char* column : {"com_x", "com_x_rel", "com_y", "com_vx", "com_vy"}) {
+    EXPECT_GE(csv.Column(column), 0) << column;
+  }
+  EXPECT_NEAR(csv.Number(0, "com_x"), csv.Number(0, "stance_foot_x") + csv.Number(0, "com_x_rel"),
+              1e-12);
 }
 
 TEST_F(SimulateToolTest, RhcIsTheDefaultAndReportsItsSolves) {

@@ -65,6 +65,22 @@ InitialState NearImpact(const Gait& gait) {
   return start;
 }
 
+// The gait's post-impact state, left leg in stance.
+InitialState OnTheGait(const Gait& gait) {
+  InitialState start;
+  start.state = {gait.nodes.front().q, gait.nodes.front().qd};
+  return start;
+}
+
+// The PD sampled on the control grid, with the gait's feedforward: its torque
+// is held between rows.
+PdOptions SampledPd() {
+  PdOptions options;
+  options.rate = PdRate::kSampled;
+  options.feedforward = true;
+  return options;
+}
+
 // --- The right-hand side ----------------------------------------------------------
 TEST(SimulatorTest, RightHandSideIsTheModelsForwardDynamics) {
   const BipedModel model(ModelParameters().WithTorsoMassScale(1.3));
@@ -219,34 +235,39 @@ TEST_F(PassiveMotionTest, WorldHipPositionIsContinuousAcrossTheImpact) {
 }
 
 // --- RK4 convergence ---------------------------------------------------------------
+// For the sampled PD (torque held over each step) and the continuous one
+// (the law at every stage) alike.
 TEST(SimulatorTest, HalvingTheStepChangesTheStateAfterOneSecondByLessThan1e6) {
   const Gait gait = testing::MakeTestGait();
-  PdGains gains;
-  gains.feedforward = true;
-  InitialState start;
-  start.state = {gait.nodes.front().q, gait.nodes.front().qd};
-  auto run = [&](double step) {
-    SimulationOptions options;
-    options.duration_s = 1.0;
-    options.integration_step_s = step;
-    PdController pd(gait, gains);
-    return Simulate(options, start, std::nullopt, &pd);
-  };
-  const SimulationResult coarse = run(1e-3), fine = run(5e-4);
-  ASSERT_FALSE(coarse.fell) << coarse.fall_detail;
-  ASSERT_FALSE(fine.fell) << fine.fall_detail;
-  // One impact inside the second: the event location converges too.
-  ASSERT_EQ(coarse.steps, 1);
-  ASSERT_EQ(fine.steps, 1);
-  EXPECT_LT(std::abs(coarse.impacts[0].t - fine.impacts[0].t), 1e-6);
-  const TimeSeriesRow& a = coarse.rows.back();
-  const TimeSeriesRow& b = fine.rows.back();
-  ASSERT_EQ(a.t, 1.0);
-  ASSERT_EQ(b.t, 1.0);
-  const double change =
-      std::max((a.q - b.q).cwiseAbs().maxCoeff(), (a.qd - b.qd).cwiseAbs().maxCoeff());
-  EXPECT_LT(change, 1e-6);
-  RecordProperty("state_change_at_1s", FormatDouble(change));
+  const InitialState start = OnTheGait(gait);
+  for (const PdRate rate : {PdRate::kSampled, PdRate::kContinuous}) {
+    PdOptions pd_options = SampledPd();
+    pd_options.rate = rate;
+    auto run = [&](double step) {
+      SimulationOptions options;
+      options.duration_s = 1.0;
+      options.integration_step_s = step;
+      PdController pd(gait, pd_options);
+      return Simulate(options, start, std::nullopt, &pd);
+    };
+    const SimulationResult coarse = run(1e-3), fine = run(5e-4);
+    ASSERT_FALSE(coarse.fell) << coarse.fall_detail;
+    ASSERT_FALSE(fine.fell) << fine.fall_detail;
+    // One impact inside the second: the event location converges too.
+    ASSERT_EQ(coarse.steps, 1);
+    ASSERT_EQ(fine.steps, 1);
+    EXPECT_LT(std::abs(coarse.impacts[0].t - fine.impacts[0].t), 1e-6) << PdRateName(rate);
+    const TimeSeriesRow& a = coarse.rows.back();
+    const TimeSeriesRow& b = fine.rows.back();
+    ASSERT_EQ(a.t, 1.0);
+    ASSERT_EQ(b.t, 1.0);
+    const double change =
+        std::max((a.q - b.q).cwiseAbs().maxCoeff(), (a.qd - b.qd).cwiseAbs().maxCoeff());
+    EXPECT_LT(change, 1e-6) << PdRateName(rate);
+    EXPECT_NEAR(coarse.sum_sq_torque, fine.sum_sq_torque, 1e-6 * fine.sum_sq_torque)
+        << PdRateName(rate);
+    RecordProperty(std::string("state_change_at_1s_") + PdRateName(rate), FormatDouble(change));
+  }
 }
 
 // --- The push --------------------------------------------------------------------------
@@ -302,7 +323,7 @@ TEST(SimulatorTest, PushChangesTheHipVelocityByTheInverseEffectiveMass) {
 // --- Bookkeeping ---------------------------------------------------------------------
 TEST(SimulatorTest, RowsAreOnTheControlGridPlusImpactsAndTheEnd) {
   const Gait gait = testing::MakeTestGait();
-  PdGains gains;
+  PdOptions gains;
   gains.feedforward = true;
   PdController pd(gait, gains);
   SimulationOptions options;
@@ -333,7 +354,7 @@ TEST(SimulatorTest, RowsAreOnTheControlGridPlusImpactsAndTheEnd) {
 
 TEST(SimulatorTest, SumSqTorqueIsTheIntegralOfTheHeldTorque) {
   const Gait gait = testing::MakeTestGait();
-  PdController pd(gait, PdGains());
+  PdController pd(gait, SampledPd());
   SimulationOptions options;
   options.duration_s = 1.5;
   InitialState start;
@@ -350,7 +371,7 @@ TEST(SimulatorTest, SumSqTorqueIsTheIntegralOfTheHeldTorque) {
 TEST(SimulatorTest, PushForceAveragesToTheImpulseOverRows) {
   // A push that starts and ends between rows.
   const Gait gait = testing::MakeTestGait();
-  PdGains gains;
+  PdOptions gains;
   gains.feedforward = true;
   PdController pd(gait, gains);
   SimulationOptions options;
@@ -395,9 +416,7 @@ TEST(SimulatorTest, PoincareErrorIsTheDistanceToTheReference) {
 // it does not follow at all; see README.)
 TEST(SimulatorTest, PdWithFeedforwardAtServoRateStaysOnAnExactGait) {
   const Gait gait = testing::MakeTestGait();
-  PdGains gains;
-  gains.feedforward = true;
-  PdController pd(gait, gains);
+  PdController pd(gait, SampledPd());
   SimulationOptions options;  // 6 s
   options.control_period_s = 1e-3;
   InitialState start;
@@ -416,6 +435,121 @@ TEST(SimulatorTest, PdWithFeedforwardAtServoRateStaysOnAnExactGait) {
   const double gait_speed =
       BipedModel().Position(Point::kSwingFoot, gait.nodes.back().q)(0) / gait.T;
   EXPECT_NEAR(r.mean_speed_last_2s, gait_speed, 0.05 * gait_speed);
+}
+
+// --- A continuous controller --------------------------------------------------------
+// The continuous PD is the sampled PD's limit as the period goes to zero: the
+// zero-order hold's error is of first order in the period, so halving it
+// halves the distance to the continuous run (the RK4 error, ~1e-9 at 1 ms,
+// is far below it).
+TEST(SimulatorTest, ContinuousPdIsTheLimitOfEverFasterSampling) {
+  const Gait gait = testing::MakeTestGait();
+  const InitialState start = OnTheGait(gait);
+  auto run = [&](PdRate rate, double period_s) {
+    PdOptions pd_options = SampledPd();
+    pd_options.rate = rate;
+    PdController pd(gait, pd_options);
+    SimulationOptions options;
+    options.duration_s = 1.0;
+    options.control_period_s = period_s;
+    return Simulate(options, start, std::nullopt, &pd);
+  };
+  const SimulationResult continuous = run(PdRate::kContinuous, 0.01);
+  ASSERT_FALSE(continuous.fell) << continuous.fall_detail;
+  ASSERT_EQ(continuous.steps, 1);
+  std::vector<double> distance;
+  for (const double period : {2e-3, 1e-3, 5e-4, 2.5e-4}) {
+    const SimulationResult sampled = run(PdRate::kSampled, period);
+    ASSERT_FALSE(sampled.fell) << sampled.fall_detail;
+    ASSERT_EQ(sampled.steps, 1);
+    const TimeSeriesRow& a = sampled.rows.back();
+    const TimeSeriesRow& b = continuous.rows.back();
+    ASSERT_EQ(a.t, b.t);
+    distance.push_back(
+        std::max((a.q - b.q).cwiseAbs().maxCoeff(), (a.qd - b.qd).cwiseAbs().maxCoeff()));
+    // The torque integral converges too (its error is also of first order).
+    EXPECT_NEAR(sampled.sum_sq_torque, continuous.sum_sq_torque,
+                40.0 * period * continuous.sum_sq_torque)
+        << period;
+  }
+  for (size_t k = 1; k < distance.size(); ++k) {
+    EXPECT_GT(distance[k - 1] / distance[k], 1.6) << k;
+    EXPECT_LT(distance[k - 1] / distance[k], 2.5) << k;
+  }
+  RecordProperty("distance_at_0.25ms", FormatDouble(distance.back()));
+}
+
+// A continuous controller's row holds its torque at the row's state, and only
+// the rows' calls are timed.
+TEST(SimulatorTest, ContinuousPdRowsHaveTheLawAtTheirState) {
+  const Gait gait = testing::MakeTestGait();
+  PdOptions pd_options = SampledPd();
+  pd_options.rate = PdRate::kContinuous;
+  PdController pd(gait, pd_options);
+  SimulationOptions options;
+  options.duration_s = 1.0;
+  const InitialState start = OnTheGait(gait);
+  const SimulationResult r = Simulate(options, start, std::nullopt, &pd);
+  ASSERT_FALSE(r.fell) << r.fall_detail;
+  PdController law(gait, pd_options);
+  for (size_t i = 0; i + 1 < r.rows.size(); i += 17) {
+    const TimeSeriesRow& row = r.rows[i];
+    ControllerInput in;
+    in.t = row.t;
+    in.time_since_impact_s = row.t - (row.steps > 0 ? r.impacts[row.steps - 1].t : 0.0);
+    in.q = row.q;
+    in.qd = row.qd;
+    EXPECT_LT((law.Compute(in) - row.u).norm(), 1e-9) << "row " << i;
+  }
+  EXPECT_EQ(r.solve_us.size(), r.rows.size() - 1);
+}
+
+// --- The centre of mass ----------------------------------------------------------------
+// The time series' centre of mass against one built here from the joints'
+// positions and Table 1's lcm (docs/conventions.md §3), and its velocity
+// against a central difference of that along qd.  With torso x1.5 the
+// simulated robot's masses count.
+TEST(SimulatorTest, CentreOfMassIsTheLinksMassWeightedMean) {
+  const Gait gait = testing::MakeTestGait();
+  PdController pd(gait, SampledPd());
+  SimulationOptions options;
+  options.duration_s = 1.2;
+  options.torso_mass_scale = 1.5;
+  options.fall = Permissive();
+  const InitialState start = OnTheGait(gait);
+  const SimulationResult r = Simulate(options, start, std::nullopt, &pd);
+  ASSERT_GE(r.steps, 1);
+  const ModelParameters p = ModelParameters().WithTorsoMassScale(1.5);
+  const BipedModel model(p);
+  auto com = [&](const Vec5<double>& q) {
+    const Vec2<double> knee = model.Position(Point::kStanceKnee, q);
+    const Vec2<double> hip = model.Position(Point::kHip, q);
+    const Vec2<double> top = model.Position(Point::kTorsoTop, q);
+    const Vec2<double> swing_knee = model.Position(Point::kSwingKnee, q);
+    const Vec2<double> foot = model.Position(Point::kSwingFoot, q);
+    auto along = [](const Vec2<double>& from, const Vec2<double>& to, double d, double length) {
+      return Vec2<double>(from + (to - from) * d / length);
+    };
+    const Vec2<double> sum =
+        p.calf.mass_kg * along(knee, Vec2<double>::Zero(), p.calf.com_from_proximal_m,
+                               p.calf.length_m) +
+        p.thigh.mass_kg * along(hip, knee, p.thigh.com_from_proximal_m, p.thigh.length_m) +
+        p.torso.mass_kg * along(hip, top, p.torso.com_from_proximal_m, p.torso.length_m) +
+        p.thigh.mass_kg * along(hip, swing_knee, p.thigh.com_from_proximal_m, p.thigh.length_m) +
+        p.calf.mass_kg * along(swing_knee, foot, p.calf.com_from_proximal_m, p.calf.length_m);
+    return Vec2<double>(sum / (2 * p.calf.mass_kg + 2 * p.thigh.mass_kg + p.torso.mass_kg));
+  };
+  const double eps = 1e-6;
+  for (size_t i = 0; i < r.rows.size(); i += 7) {
+    const TimeSeriesRow& row = r.rows[i];
+    const Vec2<double> c = com(row.q);
+    EXPECT_NEAR(row.com_x_rel, c(0), 1e-12) << "row " << i;
+    EXPECT_NEAR(row.com_y, c(1), 1e-12) << "row " << i;
+    EXPECT_NEAR(row.com_x, row.stance_foot_x + row.com_x_rel, 1e-12) << "row " << i;
+    const Vec2<double> v = (com(row.q + eps * row.qd) - com(row.q - eps * row.qd)) / (2 * eps);
+    EXPECT_NEAR(row.com_vx, v(0), 1e-7) << "row " << i;
+    EXPECT_NEAR(row.com_vy, v(1), 1e-7) << "row " << i;
+  }
 }
 
 // --- Falls ---------------------------------------------------------------------------------
@@ -467,10 +601,11 @@ TEST(SimulatorTest, SwingFootBelowTheGroundBeforeArmingIsScuffing) {
 }
 
 TEST(SimulatorTest, PinnedContactRecordsWhatUnilateralContactCallsAFall) {
-  // A 40 N*s push on the test gait: the pinned foot has to be pulled down.
+  // A 40 N*s push on the test gait: the pinned foot has to be pulled down
+  // (under the sampled PD, whose torque is held through the push; the
+  // continuous one, on this gait and at this phase, keeps f1v > 0).
   const Gait gait = testing::MakeTestGait();
-  PdGains gains;
-  gains.feedforward = true;
+  const PdOptions gains = SampledPd();
   SimulationOptions options;
   options.duration_s = 0.3;
   options.impulse_ns = 40.0;
