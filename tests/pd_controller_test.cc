@@ -8,7 +8,7 @@
 #include "biped/model.h"
 #include "biped/pd_controller.h"
 #include "gtest/gtest.h"
-#include "json_lite.h"
+#include "nlohmann/json.hpp"
 #include "test_gait.h"
 
 namespace biped {
@@ -196,16 +196,16 @@ TEST(PdControllerTest, SummaryRecordsEveryOption) {
   json.BeginObject();
   pd.WriteSummaryFields(&json);
   json.EndObject();
-  const testing::Json summary = testing::ParseJson(json.str());
-  EXPECT_EQ(summary["pd_kp"].number, 1000.0);
-  EXPECT_EQ(summary["pd_kd"].number, 10.0);
-  EXPECT_EQ(summary["pd_rate"].string, "continuous");
-  EXPECT_EQ(summary["pd_ankle_torque_limit_nm"].type, testing::Json::Type::kNull);  // none
-  EXPECT_EQ(summary["pd_knee_hip_torque_limit_nm"].number, 500.0);
-  EXPECT_FALSE(summary["pd_feedforward"].boolean);
-  EXPECT_EQ(summary["pd_reference"].string, "hip_x");
-  EXPECT_EQ(summary["pd_past_end"].string, "extrapolate");
-  EXPECT_EQ(summary["pd_saturated_calls"].number, 0.0);
+  const nlohmann::json summary = nlohmann::json::parse(json.str());
+  EXPECT_EQ(summary.at("pd_kp").get<double>(), 1000.0);
+  EXPECT_EQ(summary.at("pd_kd").get<double>(), 10.0);
+  EXPECT_EQ(summary.at("pd_rate").get<std::string>(), "continuous");
+  EXPECT_TRUE(summary.at("pd_ankle_torque_limit_nm").is_null());  // none
+  EXPECT_EQ(summary.at("pd_knee_hip_torque_limit_nm").get<double>(), 500.0);
+  EXPECT_FALSE(summary.at("pd_feedforward").get<bool>());
+  EXPECT_EQ(summary.at("pd_reference").get<std::string>(), "hip_x");
+  EXPECT_EQ(summary.at("pd_past_end").get<std::string>(), "extrapolate");
+  EXPECT_EQ(summary.at("pd_saturated_calls").get<double>(), 0.0);
 }
 
 }  // namespace
