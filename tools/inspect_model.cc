@@ -17,14 +17,15 @@
 #include "tool_common.h"
 
 DEFINE_string(q, "qf",
-              "joint angles q1..q5 (rad, relative, docs/conventions.md) as a,b,c,d,e, "
+              "joint angles q1..q5 (rad, relative, docs/conventions.md, each within +-100) "
+              "as a,b,c,d,e, "
               "or 'qf' for the paper's pre-impact posture (Table 2, projected "
               "onto the ground) or 'zero' for the upright posture");
-DEFINE_string(qd, "0,0,0,0,0", "joint rates qd1..qd5 (rad/s) as a,b,c,d,e");
-DEFINE_string(u, "0,0,0,0,0", "joint torques u1..u5 (N*m) as a,b,c,d,e");
-DEFINE_double(fx_hip, 0.0, "horizontal force on the hip (N), +x forward");
+DEFINE_string(qd, "0,0,0,0,0", "joint rates qd1..qd5 (rad/s, each within +-1e4) as a,b,c,d,e");
+DEFINE_string(u, "0,0,0,0,0", "joint torques u1..u5 (N*m, each within +-1e6) as a,b,c,d,e");
+DEFINE_double(fx_hip, 0.0, "horizontal force on the hip (N, within +-1e7), +x forward");
 DEFINE_double(torso_mass_scale, 1.0,
-              "scale of the torso's mass and inertia (> 0; 1 = Table 1)");
+              "scale of the torso's mass and inertia, in (0, 100] (1 = Table 1)");
 
 namespace biped {
 namespace {

@@ -24,8 +24,8 @@
 #include "tool_common.h"
 
 // Table 2 (the defaults are the paper's; data/paper_gait.flags lists them).
-DEFINE_int32(N, 50, "number of intervals N (even, >= 4; the clearance node is N/2)");
-DEFINE_double(vd, 0.5, "desired walking speed vd (m/s, > 0)");
+DEFINE_int32(N, 50, "number of intervals N, even, in [4, 2000] (the clearance node is N/2)");
+DEFINE_double(vd, 0.5, "desired walking speed vd, m/s, in (0, 5]");
 DEFINE_double(wu, 1e-4,
               "weight wu of the squared torques (>= 1e-6: below it the torques are not "
               "unique)");
@@ -43,16 +43,16 @@ DEFINE_string(x_max, "0.8,0,0.8,0.8,0.8,5,5,5,5,5",
 DEFINE_string(u_min, "0,-500,-500,-500,-500",
               "lower torque bounds u1..u5 (N*m); u_min = u_max holds a torque constant");
 DEFINE_string(u_max, "0,500,500,500,500", "upper torque bounds u1..u5 (N*m)");
-DEFINE_double(clearance_m, 0.05, "foot clearance p2v(N/2) (m, eq. 24)");
+DEFINE_double(clearance_m, 0.05, "foot clearance p2v(N/2), m, in [0, 1] (eq. 24)");
 DEFINE_double(landing_clearance_m, 0.0,
-              "least swing-foot height at the nodes N/2 < j < N (m, >= 0); 0: only above "
+              "least swing-foot height at the nodes N/2 < j < N, m, in [0, 1]; 0: only above "
               "the ground, as docs/conventions.md requires");
-DEFINE_double(T_min_s, 0.2, "lower bound of the step duration T (s, > 0)");
-DEFINE_double(T_max_s, 3.0, "upper bound of the step duration T (s)");
+DEFINE_double(T_min_s, 0.2, "lower bound of the step duration T, s, in (0, 100)");
+DEFINE_double(T_max_s, 3.0, "upper bound of the step duration T, s, in (T_min, 100]");
 
 // How it is solved.
-DEFINE_int32(max_stages, 25, "most continuation stages (Ceres solves)");
-DEFINE_int32(max_iterations, 200, "most Levenberg-Marquardt iterations per stage");
+DEFINE_int32(max_stages, 25, "most continuation stages (Ceres solves), in [1, 1000]");
+DEFINE_int32(max_iterations, 200, "most Levenberg-Marquardt iterations per stage, in [1, 1e5]");
 DEFINE_double(initial_rho_scale, 1.0,
               "factor on every family's initial penalty weight (dynamics 3e-4, periodicity "
               "3e-2, joint rates 3e-4, foot height 3, joint limits 3e-2; > 0)");
@@ -62,12 +62,12 @@ DEFINE_string(linear_solver, "sparse_schur",
               "iterative_schur, dense_qr, dense_normal_cholesky");
 DEFINE_string(sparse_library, "suite_sparse",
               "sparse backend: suite_sparse, cx_sparse, eigen_sparse");
-DEFINE_int32(num_threads, 1, "threads for Ceres (>= 1)");
+DEFINE_int32(num_threads, 1, "threads for Ceres, in [1, 256]");
 DEFINE_int32(perturb_seed, -1,
              "if >= 0, perturb the interpolated initial guess with this random seed");
-DEFINE_double(perturb_q_rad, 0.05, "perturbation of every q(j) (uniform, +- rad)");
-DEFINE_double(perturb_u_nm, 10.0, "perturbation of every u(j) (uniform, +- N*m)");
-DEFINE_double(perturb_t_fraction, 0.1, "perturbation of T (uniform, +- fraction)");
+DEFINE_double(perturb_q_rad, 0.05, "perturbation of every q(j) (uniform, +- rad), in [0, 1]");
+DEFINE_double(perturb_u_nm, 10.0, "perturbation of every u(j) (uniform, +- N*m), in [0, 500]");
+DEFINE_double(perturb_t_fraction, 0.1, "perturbation of T (uniform, +- fraction), in [0, 0.9]");
 
 // Output.
 DEFINE_string(out, "", "gait file to write (docs/conventions.md); empty: write nothing");

@@ -35,27 +35,28 @@ DEFINE_string(controller, "rhc", "controller: rhc | pd");
 DEFINE_string(gait, "data/gait_vd0.5_landing5mm.csv",
               "gait file (docs/conventions.md): the reference of the controllers, the start "
               "state of --start=gait and the target of poincare_error");
-DEFINE_double(duration_s, 6.0, "simulated time, s (> 0)");
+DEFINE_double(duration_s, 6.0, "simulated time, s, in (0, 1e5]");
 DEFINE_string(start, "gait",
               "initial state: gait (the gait's post-impact state, row 0) | rest (q = 0, "
               "qd = 0); the left leg is in stance at t = 0");
 DEFINE_double(impulse_ns, 0.0,
-              "horizontal impulse on the hip, N*s (+x forward), delivered as a constant "
-              "force over --impulse_duration_s");
-DEFINE_double(impulse_time_s, 2.21, "start of the push, s (>= 0)");
+              "horizontal impulse on the hip, N*s (+x forward), in [-4e4, 4e4], delivered "
+              "as a constant force over --impulse_duration_s");
+DEFINE_double(impulse_time_s, 2.21, "start of the push, s, in [0, 1e5]");
 DEFINE_double(torso_mass_scale, 1.0,
-              "torso mass and inertia of the simulated robot relative to Table 1 (> 0); "
+              "torso mass and inertia of the simulated robot relative to Table 1, in (0, 100]; "
               "the controllers keep Table 1");
 DEFINE_double(control_period_s, 0.01,
-              "controller period, s: calls at t = k * period and just after each impact");
+              "controller period, s, in [1e-5, 10] (and at most 1e7 calls): calls at "
+              "t = k * period and just after each impact");
 DEFINE_string(out_csv, "", "time series output (CSV); empty: not written");
 DEFINE_string(summary_json, "", "summary output (JSON); empty: stdout only");
 
 // This tool's own flags.
 DEFINE_double(impulse_duration_s, 0.01,
-              "length of the push, s (> 0); the force is impulse_ns / impulse_duration_s");
+              "length of the push, s, in [1e-6, 1e5]; the force is impulse_ns / impulse_duration_s");
 DEFINE_double(integration_step_s, biped::SimulationOptions().integration_step_s,
-              "largest RK4 step, s, in (0, 0.001]");
+              "largest RK4 step, s, in [1e-7, 1e-3] (and at most 1e9 steps)");
 DEFINE_string(contact, "unilateral",
               "stance foot contact: unilateral (it rests on the ground: f1v <= 0 is a fall, "
               "'stance_foot_lift_off', and so is slipping, see --friction_mu) | pinned (the "
