@@ -653,5 +653,44 @@ TEST(SimulatorTest, InvalidOptionsNameTheirField) {
   EXPECT_FALSE(ValidateOptions(o).has_value());
 }
 
+// A scuffing fall right after an impact whose old stance foot moved down
+// (the impact map's lift-off assumption failed) says so in its detail.  The
+// state: the swing foot 0.1 mm above the ground and coming down, the swing
+// leg swinging back (found by scanning BipedModel::Impact over states; the
+// impact's impulse pulls, so the foot is pinned).
+TEST(SimulatorTest, ScuffingAfterAnImpactWithoutLiftOffSaysSo) {
+  const BipedModel model;
+  const ModelParameters& p = model.parameters();
+  const double lc = p.calf.length_m, lt = p.thigh.length_m, height = 1e-4;
+  Vec5<double> q(0.122, -0.09, 0.009, -0.08, 0.0);
+  const Vec5<double> theta = BipedModel::AbsoluteAngles(q);
+  // p2v = lc cos th1 + lt cos th2 - lt cos th4 - lc cos th5 (docs/conventions.md).
+  const double theta5 =
+      std::acos((lc * std::cos(theta(0)) + lt * std::cos(theta(1)) - lt * std::cos(theta(3)) -
+                 height) / lc);
+  q(4) = theta5 - theta(3);
+  InitialState start;
+  start.state.q = q;
+  start.state.qd << 1.51, -1.73, -0.65, -2.77, -2.17;
+  ASSERT_NEAR(model.Position(Point::kSwingFoot, q)(1), height, 1e-12);
+  ASSERT_LT(model.Velocity(Point::kSwingFoot, q, start.state.qd)(1), 0.0);
+  SimulationOptions options;
+  options.duration_s = 0.2;
+  options.fall.contact = ContactModel::kPinned;
+  options.fall.arming_height_m = height / 2;  // armed at once
+  ZeroTorqueController zero;
+  const SimulationResult r = Simulate(options, start, std::nullopt, &zero);
+  ASSERT_FALSE(r.impacts.empty()) << FallReasonName(r.fall_reason) << " " << r.fall_detail;
+  const ImpactRecord& impact = r.impacts.front();
+  // The model's own impact map on the recorded pre-impact state agrees.
+  const ImpactResult<double> expected = model.Impact(impact.minus.q, impact.minus.qd);
+  EXPECT_DOUBLE_EQ(impact.old_stance_foot_velocity(1), expected.old_stance_foot_velocity(1));
+  ASSERT_LT(impact.old_stance_foot_velocity(1), 0.0);
+  ASSERT_TRUE(r.fell);
+  EXPECT_EQ(r.fall_reason, FallReason::kScuffing) << r.fall_detail;
+  EXPECT_NE(r.fall_detail.find("no lift-off"), std::string::npos) << r.fall_detail;
+  EXPECT_LT(r.fall_time_s - impact.t, 0.05);
+}
+
 }  // namespace
 }  // namespace biped
