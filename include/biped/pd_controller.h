@@ -71,8 +71,12 @@ struct PdOptions {
   double kp = 1000.0;
   double kd = 10.0;
   // §4.4: "each joint has a stiff PD controller": no rate is given (§4's
-  // "Tc is chosen as 10 ms" is the RHC's horizon), so a servo law.
-  PdRate rate = PdRate::kContinuous;
+  // "Tc is chosen as 10 ms" is the RHC's horizon).  Sampled by default: the
+  // simulator's time series holds each row's torque to the next row
+  // (docs/conventions.md), which a continuous law breaks; the report's PD
+  // is this servo at 1 kHz (--control_period_s=0.001), which the PD study
+  // measured with the same limits as the continuous law (README).
+  PdRate rate = PdRate::kSampled;
   // §4: "umax and umin are the same as listed in Table 2, except for the
   // range of actuated ankle torque u1, which is [-50, 50]" is said of the
   // RHC; for the PD it may hold, or Table 2's 500, or nothing.  The default:

@@ -3,7 +3,7 @@ for tools/experiments/make_report.py:
 
   pd_reading_section   tools/experiments/pd_study.py's table: every reading
                        of §4.4's PD servo, its limits and costs, the closest
-                       one and the default `pd`
+                       one and the report's `pd`
   hip_or_com_section   Figs. 5 and 7: the hip's or the centre of mass's
                        motion, from the figure manifest (plot_report.py)
 
@@ -95,7 +95,7 @@ def pd_reading_section(study, results, paper):
     rows = []
     for entry in readings:
         index = entry["index"].num()
-        mark = [w for w, k in (("closest", best), ("default `pd`", default)) if k == index]
+        mark = [w for w, k in (("closest", best), ("the report's `pd`", default)) if k == index]
         settings = entry["settings"]
         cells = [f"{index:.0f}" + (f" ({', '.join(mark)})" if mark else ""),
                  labels.pd_rate_text(settings), labels.pd_torque_limits_text(settings),
@@ -165,15 +165,15 @@ def verdict_lines(study, within, targets):
             line += (f", and the readings that survive {targets['impulse_ns']:g} N·s ("
                      f"{', '.join(f'{k:.0f}' for k in survivors)}) survive at most "
                      f"×{g4(max(torso_limit(entries[k]) for k in survivors))}")
-        lines.append(line + ". The default keeps the most faithful reading (README, \"The PD "
+        lines.append(line + ". The report's PD keeps the most faithful reading (README, \"The PD "
                      "servo's reading\").")
     default = study["default_pd"]
     index = default["reading"].num_or_none()
     if index is None:
-        lines.append(f"The default `{default['label'].string()}` "
+        lines.append(f"The report's `{default['label'].string()}` "
                      f"({reading_text(default['settings'])}) is none of the readings.")
     else:
-        lines.append(f"The default `{default['label'].string()}` is reading {index:.0f}"
+        lines.append(f"The report's `{default['label'].string()}` is reading {index:.0f}"
                      + (", the closest." if index == best else
                         f"; the closest is reading {best:.0f}."))
     variant = study["past_end_variant"]
@@ -185,7 +185,7 @@ def verdict_lines(study, within, targets):
 
 
 def e4_lines(results, contact, cases, paper):
-    """E4 at the paper's points with the default PD (results.json's runs):
+    """E4 at the paper's points with the report's PD (results.json's runs):
     the RHC / PD ratio where both walk the whole run, or where and why not."""
     lines = []
     for quantity, case in cases.items():
@@ -202,7 +202,7 @@ def e4_lines(results, contact, cases, paper):
         lines.append(
             f"E4 at {where} cannot compare like with like (paper {ratio:.2f}): "
             + "; ".join(f"the {name} falls ({run.fall_detail_text()})" for name, run in fallen)
-            + f"; the default PD's impacts before it have Poincaré errors {errors} (the "
+            + f"; the report's PD's impacts before it have Poincaré errors {errors} (the "
             "distance of each post-impact state to the gait's). The comparison at the PD's "
             "own limits is above.")
     return lines

@@ -73,8 +73,11 @@ CONTROLLERS = {
                            "the working Sf with the paper's Tc", experiments=True),
     "rhc-paper": Controller({"controller": "rhc", "rhc_setting": "paper"},
                             "the paper's literal Tc and Sf", experiments=True),
-    "pd": Controller({"controller": "pd"}, "§4.4's servo as the PD study reads it",
-                     pd_cases=True),
+    # A 1 kHz servo: the PD study's best time-indexed reading (the same
+    # limits as a continuous law, whose time series would not hold its
+    # torque between rows; README, "The PD study").
+    "pd": Controller({"controller": "pd", "control_period_s": 0.001},
+                     "§4.4's servo as the PD study reads it", pd_cases=True),
 }
 # The two controllers the paper compares (§4.4): their limits and costs are
 # set against the paper's numbers.
