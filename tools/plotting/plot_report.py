@@ -304,25 +304,42 @@ def figure_animation(run, title, png):
     if run.summary["fell"]:
         frames = rows + [len(col["t"]) - 1] * GIF_HOLD_FRAMES
     fig, ax = plt.subplots(figsize=(6, 4))
+    ax.axhline(0.0, color="0.4", lw=1.0)
+    ax.set_ylim(-0.05, 1.65)
+    ax.set_aspect("equal")
+    # One set of artists whose data each frame replaces (redrawing the axes
+    # for every frame costs ~10x more).
+    stance_line, = ax.plot([], [], "-", lw=2.5)
+    swing_line, = ax.plot([], [], "-", lw=2.5)
+    torso_line, = ax.plot([], [], "-", lw=2.5, color=biped_plot.TORSO_COLOR)
+    push_arrow = ax.annotate("", (0.0, 0.75), xytext=(-0.4, 0.75),
+                             arrowprops=dict(arrowstyle="->", color=PUSH_COLOR, lw=2))
+    heading = ax.set_title("", fontsize=9)
 
     def draw(r):
-        ax.clear()
         q = [col[f"q{i}"][r] for i in files.JOINTS]
-        biped_plot.draw_robot(ax, q, (col["stance_foot_x"][r], 0.0), col["stance"][r] == "L",
-                              lw=2.5)
+        p = biped_plot.joint_positions(q, (col["stance_foot_x"][r], 0.0))
+        left = col["stance"][r] == "L"
+        for line, chain, color in (
+                (stance_line, ("ankle", "knee", "hip"),
+                 biped_plot.LEFT_LEG_COLOR if left else biped_plot.RIGHT_LEG_COLOR),
+                (swing_line, ("hip", "swing_knee", "swing_foot"),
+                 biped_plot.RIGHT_LEG_COLOR if left else biped_plot.LEFT_LEG_COLOR),
+                (torso_line, ("hip", "top"), biped_plot.TORSO_COLOR)):
+            line.set_data([p[k][0] for k in chain], [p[k][1] for k in chain])
+            line.set_color(color)
         hip_x = col["hip_x"][r]
-        ax.axhline(0.0, color="0.4", lw=1.0)
         ax.set_xlim(hip_x - GIF_VIEW_HALF_WIDTH_M, hip_x + GIF_VIEW_HALF_WIDTH_M)
-        ax.set_ylim(-0.05, 1.65)
-        ax.set_aspect("equal")
         status = f"t = {col['t'][r]:.2f} s"
-        if run.push and run.push[0] <= col["t"][r] < run.push[1] + FRAME_S:
+        pushed = bool(run.push) and run.push[0] <= col["t"][r] < run.push[1] + FRAME_S
+        if pushed:
             status += "  PUSH"
-            ax.annotate("", (hip_x, 0.75), xytext=(hip_x - 0.4, 0.75),
-                        arrowprops=dict(arrowstyle="->", color=PUSH_COLOR, lw=2))
+        push_arrow.xy = (hip_x, 0.75)
+        push_arrow.set_position((hip_x - 0.4, 0.75))
+        push_arrow.set_visible(pushed)
         if run.summary["fell"] and r == len(col["t"]) - 1:
             status += f"  {run.fall_text()}"
-        ax.set_title(f"{title}\n{status}", fontsize=9)
+        heading.set_text(f"{title}\n{status}")
 
     movie = animation.FuncAnimation(fig, draw, frames=frames)
     root, extension = os.path.splitext(png)
