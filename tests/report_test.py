@@ -266,7 +266,7 @@ class MakeReportTest(unittest.TestCase):
         report = self.report()
         self.assertIn(f"| {STUDY_BEST} (closest) | sampled every {1000 * STUDY_PERIOD_S:g} ms",
                       report)                                  # labels from the settings
-        self.assertIn("| 0 (default `pd`) |", report)
+        self.assertIn("| 0 (the report's `pd`) |", report)
         self.assertIn(f"Reading {STUDY_BEST} comes within 25% of both", report)  # x1.18: 10 %
         self.assertIn(f"hip {HIP_PEAK_MPS:.2f} m/s, centre of mass {COM_PEAK_MPS:.2f} m/s",
                       report)
