@@ -89,6 +89,15 @@ void WriteSummaryFields(const SimulationResult& r, JsonWriter* json) {
   // The old stance foot's vertical velocity just after each impact (m/s):
   // > 0 is the lift-off the impact map assumes.
   json->Key("impact_old_foot_vy").Value(old_foot_vy);
+  // The relabelled state just after each impact, [q1..q5, qd1..qd5] (rad,
+  // rad/s): one run from a post-impact state gives the stride map.
+  json->Key("post_impact_states").BeginArray();
+  for (const ImpactRecord& impact : r.impacts) {
+    Eigen::Matrix<double, 10, 1> x;
+    x << impact.plus.q, impact.plus.qd;
+    json->Value(x);
+  }
+  json->EndArray();
   // Friction demand |f1h| / f1v of the pinned stance foot (null: never
   // evaluated, e.g. no push).
   auto ratio_or_null = [&](const char* key, double value, bool seen) {

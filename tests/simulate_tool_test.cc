@@ -232,6 +232,53 @@ TEST_F(SimulateToolTest, StartsFromRestWhenAsked) {
   }
 }
 
+// --start=state with the gait's row 0 is --start=gait, bit for bit; every
+// impact's post-impact state is in the summary, at its Poincare error from
+// row 0.
+TEST_F(SimulateToolTest, StartsFromAGivenStateAndReportsThePostImpactStates) {
+  const Gait gait = testing::MakeTestGait();
+  std::string q0, qd0;
+  for (int i = 0; i < kNumJoints; ++i) {
+    q0 += (i ? "," : "") + FormatDouble(gait.nodes.front().q(i));
+    qd0 += (i ? "," : "") + FormatDouble(gait.nodes.front().qd(i));
+  }
+  const std::string common = "--controller=pd --duration_s=1.5 --gait=" + gait_path_;
+  const auto from_gait = RunTool("simulate", common);
+  ASSERT_EQ(from_gait.exit_code, 0) << from_gait.err;
+  const auto from_state =
+      RunTool("simulate", common + " --start=state --q0=" + q0 + " --qd0=" + qd0 + Outputs());
+  ASSERT_EQ(from_state.exit_code, 0) << from_state.err;
+  const json a = json::parse(from_gait.out);
+  const json b = json::parse(from_state.out);
+  EXPECT_EQ(b.at("start").get<std::string>(), "state");
+  ASSERT_GE(b.at("steps").get<int>(), 1);
+  for (const char* key : {"steps", "sum_sq_torque", "impact_times", "post_impact_states",
+                          "poincare_error", "final_hip_x"}) {
+    EXPECT_EQ(a.at(key), b.at(key)) << key;
+  }
+  const Csv csv = ParseCsv(testing::ReadFile(csv_path_));
+  for (int i = 0; i < kNumJoints; ++i) {
+    EXPECT_EQ(csv.Number(0, "q" + std::to_string(i + 1)), gait.nodes.front().q(i));
+    EXPECT_EQ(csv.Number(0, "qd" + std::to_string(i + 1)), gait.nodes.front().qd(i));
+  }
+  const json& states = b.at("post_impact_states");
+  ASSERT_EQ(states.size(), b.at("impact_times").size());
+  for (size_t k = 0; k < states.size(); ++k) {
+    ASSERT_EQ(states[k].size(), 10u);
+    double sq = 0.0;
+    for (int i = 0; i < kNumJoints; ++i) {
+      sq += std::pow(states[k][i].get<double>() - gait.nodes.front().q(i), 2);
+      sq += std::pow(states[k][5 + i].get<double>() - gait.nodes.front().qd(i), 2);
+    }
+    EXPECT_NEAR(std::sqrt(sq), b.at("poincare_error")[k].get<double>(), 1e-12) << k;
+  }
+  // A different start state is a different run.
+  const auto leaned = RunTool("simulate", common + " --start=state --q0=0.05,0,0,0,0 "
+                                                   "--qd0=0,0,0,0,0 --duration_s=0.05");
+  ASSERT_EQ(leaned.exit_code, 0) << leaned.err;
+  EXPECT_EQ(json::parse(leaned.out).at("start").get<std::string>(), "state");
+}
+
 // --- Bad input -----------------------------------------------------------------------------
 TEST_F(SimulateToolTest, MalformedGaitIsRejectedWithFileAndLine) {
   // The row at t = 0.032 (j = 2) gets a bad number; the message must give

@@ -38,7 +38,13 @@ DEFINE_string(gait, "data/gait_vd0.5_landing5mm.csv",
 DEFINE_double(duration_s, 6.0, "simulated time, s, in (0, 1e5]");
 DEFINE_string(start, "gait",
               "initial state: gait (the gait's post-impact state, row 0) | rest (q = 0, "
-              "qd = 0); the left leg is in stance at t = 0");
+              "qd = 0) | state (--q0, --qd0); the left leg is in stance at t = 0");
+DEFINE_string(q0, "",
+              "--start=state: the initial joint angles q1..q5, rad (5 finite numbers, |q| <= "
+              "2 pi); required with --start=state, refused otherwise");
+DEFINE_string(qd0, "",
+              "--start=state: the initial joint velocities qd1..qd5, rad/s (5 finite numbers, "
+              "|qd| <= 1e3); required with --start=state, refused otherwise");
 DEFINE_double(impulse_ns, 0.0,
               "horizontal impulse on the hip, N*s (+x forward), in [-4e4, 4e4], delivered "
               "as a constant force over --impulse_duration_s");
@@ -132,6 +138,35 @@ OutputFiles Outputs() {
   return outputs;
 }
 
+// The state of --start=state, from --q0 and --qd0 (the same bounds as a gait
+// file's cells, docs/conventions.md §8), or a one-line error naming the flag.
+RobotState StateFromFlags() {
+  RobotState state;
+  const struct {
+    const char* flag;
+    const std::string& text;
+    double bound;
+    Vec5<double>* out;
+  } parts[] = {{"q0", FLAGS_q0, 2.0 * M_PI, &state.q}, {"qd0", FLAGS_qd0, 1e3, &state.qd}};
+  for (const auto& part : parts) {
+    std::vector<double> values;
+    std::string why;
+    if (!tools::ParseFiniteList(part.text, kNumJoints, &values, &why)) {
+      tools::FlagError(part.flag, why);
+    }
+    for (int i = 0; i < kNumJoints; ++i) {
+      if (!(std::abs(values[i]) <= part.bound)) {
+        tools::FlagError(part.flag, "value " + std::to_string(i + 1) + " (" +
+                                        FormatDouble(values[i]) + ") must be in [-" +
+                                        FormatDouble(part.bound) + ", " +
+                                        FormatDouble(part.bound) + "]");
+      }
+      (*part.out)(i) = values[i];
+    }
+  }
+  return state;
+}
+
 void ValidateFlags(const SimulationOptions& options) {
   if (const auto error = ValidateOptions(options)) {
     tools::FlagError(error->field, error->message);
@@ -144,9 +179,20 @@ void ValidateFlags(const SimulationOptions& options) {
     tools::FlagError("contact",
                      "unknown contact '" + FLAGS_contact + "' (valid: unilateral, pinned)");
   }
-  if (FLAGS_start != "gait" && FLAGS_start != "rest") {
-    tools::FlagError("start", "unknown start '" + FLAGS_start + "' (valid: gait, rest)");
+  if (FLAGS_start != "gait" && FLAGS_start != "rest" && FLAGS_start != "state") {
+    tools::FlagError("start", "unknown start '" + FLAGS_start + "' (valid: gait, rest, state)");
   }
+  for (const char* flag : {"q0", "qd0"}) {
+    const bool given = !gflags::GetCommandLineFlagInfoOrDie(flag).is_default;
+    if (FLAGS_start == "state" && !given) {
+      tools::FlagError(flag, "required with --start=state");
+    }
+    if (FLAGS_start != "state" && given) {
+      tools::FlagError(flag, "only with --start=state (this run's start is '" + FLAGS_start +
+                                 "')");
+    }
+  }
+  if (FLAGS_start == "state") StateFromFlags();
   if (!(FLAGS_gait_periodicity_tolerance > 0.0)) {
     tools::FlagError("gait_periodicity_tolerance", "must be > 0");
   }
@@ -240,6 +286,7 @@ std::unique_ptr<Controller> MakeController(const std::string& name, const Gait& 
 InitialState StartState(const Gait& gait) {
   InitialState start;  // left leg in stance, stance ankle at x = 0
   if (FLAGS_start == "gait") start.state = {gait.nodes.front().q, gait.nodes.front().qd};
+  if (FLAGS_start == "state") start.state = StateFromFlags();
   return start;  // "rest": q = 0, qd = 0
 }
 
