@@ -10,10 +10,12 @@ reading of the reference past T, and the default `pd`'s settings recognized
 among the readings.  Writes one JSON document (docs/conventions.md §8,
 "The PD study") that make_report.py renders.
 
-  /usr/bin/python3 tools/experiments/pd_study.py [--jobs=N] [--build_dir=build]
+  /usr/bin/python3 tools/experiments/pd_study.py [--jobs=N | --scheduler=tcp://host:port]
+      [--build_dir=build]
       [--results=report/results.json | --gait=FILE] [--out=report/pd_study.json]
 
-Runs go through biped_experiments.runner.SimulationRunner, on its backend.
+Runs go through biped_experiments.runner.SimulationRunner on Dask (DaskMap:
+a LocalCluster of --jobs workers or --scheduler's cluster).
 A bad flag: one line naming it, exit 2; a tool failure: one line naming the
 run, exit 1.
 """
@@ -28,8 +30,8 @@ import time
 from biped_experiments import cli, files, pd_readings, protocol
 from biped_experiments.limits import BRIEF_FIELDS, find_limit
 from biped_experiments.results import Node
-from biped_experiments.runner import (ExperimentError, SimulationRunner, ThreadPoolMap,
-                                      thread_map, tool_path)
+from biped_experiments.runner import (ExperimentError, SimulationRunner, add_backend_flags,
+                                      backend_from_flags, thread_map, tool_path)
 
 # A disturbance at these values is none: the runs are the undisturbed one.
 UNDISTURBED = {"impulse_ns": 0.0, "torso_mass_scale": 1.0}
@@ -191,16 +193,15 @@ def main():
                         help="the reproduction's results: the study runs on its closed-loop gait")
     parser.add_argument("--gait", default="", help="the gait to run on instead of --results'")
     parser.add_argument("--out", default="report/pd_study.json")
-    parser.add_argument("--jobs", type=int, default=os.cpu_count(),
-                        help="simulate processes at a time")
+    add_backend_flags(parser)
     a = parser.parse_args()
     cli.at_least_one("jobs", a.jobs)
     try:
-        gait = a.gait or closed_loop_gait(a.results)
+        gait = os.path.abspath(a.gait or closed_loop_gait(a.results))
         files.read_gait(gait)
-        runner = SimulationRunner(tool_path(a.build_dir, "simulate"), gait, None,
-                                  ThreadPoolMap(a.jobs))
-        result = study(runner)
+        simulate = os.path.abspath(tool_path(a.build_dir, "simulate"))
+        with backend_from_flags(a) as backend:
+            result = study(SimulationRunner(simulate, gait, None, backend))
     except files.InputError as e:
         files.fail(e)
     except ExperimentError as e:

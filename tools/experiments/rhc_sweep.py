@@ -28,7 +28,8 @@ import sys
 import tempfile
 
 from biped_experiments import cli, files, protocol
-from biped_experiments.runner import ExperimentError, SimulationRunner, ThreadPoolMap, tool_path
+from biped_experiments.runner import (DaskMap, ExperimentError, SimulationRunner,
+                                      tool_path)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 CONTACT = "pinned"
@@ -76,17 +77,16 @@ def main():
     cli.at_least_one("jobs", args.jobs)
     gait = os.path.join(ROOT, protocol.WALKING_GAIT)
     try:
-        simulate = tool_path(args.build_dir, "simulate")
+        simulate = os.path.abspath(tool_path(args.build_dir, "simulate"))
         vd = float(files.read_gait(gait)[0]["vd"])
     except (ExperimentError, files.InputError) as error:
         print(f"rhc_sweep: {error}", file=sys.stderr)
         sys.exit(2)
 
     points = list(itertools.product(horizons, scales, qd_weights))
-    with tempfile.TemporaryDirectory() as work, \
+    with tempfile.TemporaryDirectory() as work, DaskMap(args.jobs) as backend, \
             concurrent.futures.ThreadPoolExecutor(len(points)) as pool:
-        runner = SimulationRunner(simulate, gait, work, ThreadPoolMap(args.jobs),
-                                  write_csv=False)
+        runner = SimulationRunner(simulate, gait, work, backend, write_csv=False)
         futures = [pool.submit(run_point, runner, *point) for point in points]
         print(f"{'Tc':<6} {'scale':<6} {'w':<6} " +
               " | ".join(f"{e:<26}" for e in protocol.EXPERIMENTS))

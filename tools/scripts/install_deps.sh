@@ -13,6 +13,7 @@ packages=(
   coinor-libipopt-dev               # IPOPT: bench_ipopt and its test (skipped without it)
   python3-matplotlib python3-numpy  # figures (run by /usr/bin/python3) ...
   python3-pil                       # ... and the animated GIF (PillowWriter)
+  python3-distributed               # Dask: every batch of simulations (runner.DaskMap)
 )
 
 missing=()

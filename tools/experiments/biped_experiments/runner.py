@@ -1,14 +1,24 @@
 """Runs build/tools/simulate: one simulation, or many through a pluggable map.
 
-  runner = SimulationRunner(simulate, gait, runs_dir, ThreadPoolMap(jobs))
-  summaries = runner.run_many({name: flags, ...})   # one map over the backend
-  summary = runner.run(name, flags)
+  with DaskMap(jobs) as backend:        # or DaskMap(scheduler="tcp://host:8786")
+      runner = SimulationRunner(simulate, gait, runs_dir, backend)
+      summaries = runner.run_many({name: flags, ...})   # one map over the backend
+      summary = runner.run(name, flags)
 
 The backend is anything with map(function, items) -> list of results in
-order, calling `function` (a module-level function of picklable arguments:
-run_command) once per item; ThreadPoolMap runs them in threads, at most `jobs`
-at a time.  A fall is a result (simulate exits 0 and says "fell"); any other
-failure of a tool is an ExperimentError naming the run.
+order, calling `function` (a module-level function of plain, picklable
+arguments: run_command, or a batch of runs such as limits.search_task) once
+per item.  DaskMap is the one way the project runs many simulations: a
+dask.distributed Client on a LocalCluster (one single-threaded worker process
+per core) or on an existing cluster; SerialMap runs the items one after the
+other in this process (a worker's batch, the tests' reference).  A fall is a
+result (simulate exits 0 and says "fell"); any other failure of a tool is an
+ExperimentError naming the run.
+
+A task never raises across the cluster: run_command returns (exit code,
+stdout, stderr) and the batches return {"error": message}, so that the
+caller's ExperimentError is the one it raises (a class pickled to a worker
+and back is not the caller's class).
 """
 import concurrent.futures
 import json
@@ -40,28 +50,120 @@ def thread_map(function, items):
         return list(pool.map(function, items))
 
 
-class ThreadPoolMap:
-    """The local backend: every item in its own thread, at most `jobs` calls
-    running at a time over all the maps in progress (any number of threads
-    may call map, as the limit searches do)."""
+class SerialMap:
+    """Runs the items one after the other in this process, in order."""
 
-    def __init__(self, jobs):
-        self.jobs = jobs
-        self._slots = threading.Semaphore(jobs)
+    def map(self, function, items, progress=None):
+        results = []
+        for item in items:
+            results.append(function(item))
+            if progress:
+                progress(1)
+        return results
 
-    def _throttled(self, function):
-        def call(item):
-            with self._slots:
-                return function(item)
-        return call
 
-    def map(self, function, items):
-        return thread_map(self._throttled(function), items)
+# How long DaskMap waits for a scheduler before it calls it unreachable, s.
+CONNECT_TIMEOUT_S = 10
+
+
+class DaskMap:
+    """The Dask backend: a dask.distributed Client on a LocalCluster of `jobs`
+    single-threaded worker processes, or on the scheduler at `scheduler`
+    ("tcp://host:port", a cluster started by dask-scheduler/dask-worker,
+    dask-ssh or a job-queue system).  Every task is a Dask future
+    (pure=False: each its own key); a task whose worker dies is run again on
+    another one by the scheduler (distributed's allowed-failures), and gather
+    returns one result per item, in order.  The functions (this package's)
+    are pickled by value, so a worker needs only the simulate binary and the
+    gait at the paths the tasks name.  Any number of threads may call map at
+    once (the limit searches do).  Start it once per process (a LocalCluster
+    costs ~2 s); close() or use it as a context manager."""
+
+    def __init__(self, jobs=None, scheduler=None, connect_timeout_s=CONNECT_TIMEOUT_S):
+        import logging
+
+        import cloudpickle
+        import distributed
+
+        import biped_experiments
+        cloudpickle.register_pickle_by_value(biped_experiments)
+        self._distributed = distributed
+        self.scheduler = scheduler
+        self.cluster = None
+        if scheduler:
+            try:
+                self.client = distributed.Client(scheduler, timeout=connect_timeout_s,
+                                                 set_as_default=False)
+            except (OSError, TimeoutError, ValueError) as e:
+                raise SchedulerError(f"cannot connect to {scheduler}: {e}") from None
+        else:
+            self.cluster = distributed.LocalCluster(
+                n_workers=jobs or os.cpu_count(), threads_per_worker=1, processes=True,
+                dashboard_address=None, silence_logs=logging.ERROR)
+            self.client = distributed.Client(self.cluster, set_as_default=False)
+
+    def workers(self):
+        """How many workers the scheduler has now."""
+        return len(self.client.scheduler_info()["workers"])
+
+    def map(self, function, items, progress=None):
+        """function over items on the cluster; the results in order.
+        progress(n), when given, is called as tasks finish."""
+        items = list(items)
+        if not items:
+            return []
+        futures = self.client.map(function, items, pure=False)
+        if progress:
+            for _ in self._distributed.as_completed(futures, loop=self.client.loop):
+                progress(1)
+        return self.client.gather(futures)
+
+    def close(self):
+        self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+class SchedulerError(Exception):
+    """The scheduler given by --scheduler cannot be reached."""
+
+
+def add_backend_flags(parser):
+    """--jobs and --scheduler, the flags of every script that runs many
+    simulations."""
+    parser.add_argument("--jobs", type=int, default=os.cpu_count(),
+                        help="LocalCluster workers (simulate processes at a time)")
+    parser.add_argument("--scheduler", default="",
+                        help="tcp://host:port of a running Dask scheduler (dask-scheduler, "
+                             "dask-ssh, a job queue); empty: a LocalCluster of --jobs workers")
+
+
+def backend_from_flags(a):
+    """The DaskMap the flags ask for; an unreachable scheduler is a bad flag
+    (one line naming it, exit 2)."""
+    from biped_experiments import cli
+    cli.at_least_one("jobs", a.jobs)
+    if a.scheduler and "://" not in a.scheduler:
+        cli.flag_error("scheduler", f"'{a.scheduler}' is not an address like tcp://host:port")
+    try:
+        return DaskMap(jobs=a.jobs, scheduler=a.scheduler or None)
+    except SchedulerError as e:
+        cli.flag_error("scheduler", str(e))
 
 
 def run_command(args):
-    """Runs one command; returns (exit code, stdout, stderr)."""
-    done = subprocess.run(args, capture_output=True, text=True)
+    """Runs one command; returns (exit code, stdout, stderr).  A command that
+    cannot start (no such file on the worker) is exit 127 with the reason."""
+    try:
+        done = subprocess.run(args, capture_output=True, text=True)
+    except OSError as e:
+        return 127, "", f"{args[0]}: {e.strerror}"
     return done.returncode, done.stdout, done.stderr
 
 
