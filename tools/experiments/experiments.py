@@ -15,9 +15,14 @@ itself is biped_experiments/protocol.py).
   /usr/bin/python3 tools/experiments/experiments.py cases -- --controller=pd --contact=pinned
   /usr/bin/python3 tools/experiments/experiments.py limits -- --controller=rhc --contact=pinned
 
-Independent runs go in parallel (--jobs simulate processes at a time).  A
-fall is a result (simulate exits 0 and says "fell"); any other failure of a
-tool stops everything with one line naming the run.
+Every simulation is a task on Dask (biped_experiments/runner.py's DaskMap):
+a LocalCluster of --jobs single-threaded workers, or the cluster whose
+scheduler --scheduler names.  reproduce also runs the robustness analysis
+(biped_experiments/robustness.py) on the report's settings with a coarse grid
+(--robustness_* flags; tools/experiments/robustness.py for finer ones) and
+writes --robustness_out.  A fall is a result (simulate exits 0 and says
+"fell"); any other failure of a tool stops everything with one line naming
+the run.
 """
 
 import concurrent.futures
@@ -27,10 +32,10 @@ import subprocess
 import sys
 import time
 
-from biped_experiments import cli, files, protocol
+from biped_experiments import cli, files, protocol, robustness
 from biped_experiments.limits import BRIEF_FIELDS, find_limit
-from biped_experiments.runner import (ExperimentError, SimulationRunner, ThreadPoolMap,
-                                      flag_args, thread_map, tool_path)
+from biped_experiments.runner import (ExperimentError, SimulationRunner, add_backend_flags,
+                                      backend_from_flags, flag_args, thread_map, tool_path)
 
 # The summary fields results.json keeps of every experiment run, besides the
 # controller's own (prefixed by its name: rhc_..., pd_...; docs/conventions.md
@@ -146,6 +151,22 @@ def execute_runs(runner, planned):
             for name, run in planned.items()}
 
 
+def robustness_grid(a):
+    """The reproduction's robustness grid (coarse: the main job's budget)."""
+    for flag in ("robustness_phases", "robustness_push_step_ns", "robustness_resolution_ns"):
+        if not 0 < getattr(a, flag) < float("inf"):
+            cli.flag_error(flag, "must be a finite number > 0")
+    if a.robustness_resolution_ns >= a.robustness_push_step_ns:
+        cli.flag_error("robustness_resolution_ns", "must be < --robustness_push_step_ns")
+    lean, rate = (a.robustness_basin, a.robustness_basin)
+    if lean < 1:
+        cli.flag_error("robustness_basin", "must be >= 1")
+    return robustness.Grid(phases=a.robustness_phases, push_step_ns=a.robustness_push_step_ns,
+                           resolution_ns=a.robustness_resolution_ns, torso_step=0.25,
+                           torso_resolution=0.05, torso_max=2.5, basin_lean=lean,
+                           basin_rate=rate)
+
+
 def reproduce(a):
     started = time.monotonic()
     version = source_version(os.path.dirname(os.path.abspath(__file__)))  # before any output
@@ -155,33 +176,47 @@ def reproduce(a):
     gait_dir = os.path.join(a.report_dir, "gaits")
     for folder in (runs_dir, log_dir, gait_dir):
         os.makedirs(folder, exist_ok=True)
-    simulate = tool_path(a.build_dir, "simulate")
+    simulate = os.path.abspath(tool_path(a.build_dir, "simulate"))
     optimize_gait = tool_path(a.build_dir, "optimize_gait")
+    grid = robustness_grid(a)
 
-    progress("optimizing the literal and the landing-clearance gait")
-    gaits = optimize_gaits(optimize_gait, a.gait_flags, gait_dir, log_dir,
-                           os.path.dirname(a.gait_flags))
+    # The cluster starts (~2 s) while the gaits are optimized.
+    with concurrent.futures.ThreadPoolExecutor(max_workers=1) as pool:
+        backend_future = pool.submit(backend_from_flags, a)
+        progress("optimizing the literal and the landing-clearance gait")
+        gaits = optimize_gaits(optimize_gait, a.gait_flags, gait_dir, log_dir,
+                               os.path.dirname(a.gait_flags))
+        backend = backend_future.result()
     gaits_s = time.monotonic() - started
     progress(f"gaits: T = {float(gaits['literal']['header']['T']):.4f} s and "
              f"{float(gaits['landing']['header']['T']):.4f} s ({gaits_s:.1f} s)")
-
-    runner = SimulationRunner(simulate, gaits[protocol.CLOSED_LOOP_GAIT]["file"], runs_dir,
-                              ThreadPoolMap(a.jobs))
-    planned = protocol.planned_runs()
-    series = [(c, contact, q) for c in protocol.LIMIT_CONTROLLERS
-              for contact in protocol.CONTACTS for q in protocol.LIMIT_RANGES]
-    progress(f"{len(planned)} experiment runs and {len(series)} limit searches "
-             f"on {a.jobs} cores")
-    with concurrent.futures.ThreadPoolExecutor(max_workers=len(series) + 1) as pool:
-        runs_future = pool.submit(execute_runs, runner, planned)
-        limit_futures = {key: pool.submit(limit_series, runner, *key) for key in series}
-        runs = runs_future.result()
-        progress(f"experiment runs done ({runner.count} runs so far)")
-        limits = {key: f.result() for key, f in limit_futures.items()}
-    progress(f"limit searches done ({runner.count} runs so far)")
-    runs.update(execute_runs(runner, protocol.runs_at_pd_limits(runs, limits)))
+    try:
+        gait = os.path.abspath(gaits[protocol.CLOSED_LOOP_GAIT]["file"])
+        runner = SimulationRunner(simulate, gait, os.path.abspath(runs_dir), backend)
+        planned = protocol.planned_runs()
+        series = [(c, contact, q) for c in protocol.LIMIT_CONTROLLERS
+                  for contact in protocol.CONTACTS for q in protocol.LIMIT_RANGES]
+        progress(f"{len(planned)} experiment runs, {len(series)} limit searches and the "
+                 f"robustness analysis on {backend.workers()} Dask workers")
+        with concurrent.futures.ThreadPoolExecutor(max_workers=len(series) + 2) as pool:
+            robustness_future = pool.submit(
+                robustness.run_analysis, backend, simulate, gait,
+                robustness.protocol_settings(), grid, version,
+                {"scheduler": a.scheduler or "LocalCluster", "workers": backend.workers()})
+            runs_future = pool.submit(execute_runs, runner, planned)
+            limit_futures = {key: pool.submit(limit_series, runner, *key) for key in series}
+            runs = runs_future.result()
+            progress(f"experiment runs done ({runner.count} runs so far)")
+            limits = {key: f.result() for key, f in limit_futures.items()}
+            progress(f"limit searches done ({runner.count} runs so far)")
+            runs.update(execute_runs(runner, protocol.runs_at_pd_limits(runs, limits)))
+            robust = robustness_future.result()
+        progress(f"robustness analysis done ({robust['simulate_runs']} runs, "
+                 f"{robust['elapsed_s']:.1f} s)")
+    finally:
+        backend.close()
     runs_s = time.monotonic() - started - gaits_s
-    progress(f"{runner.count} simulations in {runs_s:.1f} s")
+    progress(f"{runner.count + robust['simulate_runs']} simulations in {runs_s:.1f} s")
 
     results = {
         "generated_by": "tools/experiments/experiments.py reproduce",
@@ -191,10 +226,12 @@ def reproduce(a):
         "simulate_runs": runner.count, "runs_dir": runs_dir,
         "timing_s": {"gaits": gaits_s, "simulations": runs_s},
         "runs": runs, "limits": list(limits.values()),
+        "robustness": a.robustness_out,
     }
     out = os.path.join(a.report_dir, "results.json")
+    files.write_text_atomically(a.robustness_out, json.dumps(robust, indent=1) + "\n")
     files.write_text_atomically(out, json.dumps(results, indent=1) + "\n")
-    progress(f"wrote {out}")
+    progress(f"wrote {out} and {a.robustness_out}")
 
 
 # --- Ad hoc subcommands ----------------------------------------------------------
@@ -204,7 +241,11 @@ def cell(value, digits):
 
 
 def cases(a):
-    runner = SimulationRunner(a.simulate, a.gait, None, ThreadPoolMap(a.jobs), a.extra)
+    with backend_from_flags(a) as backend:
+        cases_on(a, SimulationRunner(a.simulate, a.gait, None, backend, a.extra))
+
+
+def cases_on(a, runner):
     names = [protocol.case_name(q, v) for q, v in protocol.PD_CASES]
     summaries = runner.run_many({protocol.case_name(q, v): {q: v}
                                  for q, v in protocol.PD_CASES})
@@ -224,9 +265,10 @@ def cases(a):
 
 
 def limits(a):
-    runner = SimulationRunner(a.simulate, a.gait, None, ThreadPoolMap(a.jobs), a.extra)
-    found = thread_map(lambda q: limit_series(runner, "flags", None, q, base_flags={}),
-                       list(protocol.LIMIT_RANGES))
+    with backend_from_flags(a) as backend:
+        runner = SimulationRunner(a.simulate, a.gait, None, backend, a.extra)
+        found = thread_map(lambda q: limit_series(runner, "flags", None, q, base_flags={}),
+                           list(protocol.LIMIT_RANGES))
     json.dump({"simulate_flags": a.extra, "gait": a.gait, "limits": found}, sys.stdout,
               indent=1)
     print()
@@ -238,8 +280,7 @@ def progress(message):
 
 def main():
     parser = cli.FlagParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--jobs", type=int, default=os.cpu_count(),
-                        help="simulate processes at a time")
+    add_backend_flags(parser)
     commands = parser.add_subparsers(dest="command", required=True)
     run = commands.add_parser("reproduce", help="the report's whole protocol")
     run.add_argument("--build_dir", default="build")
@@ -249,6 +290,16 @@ def main():
                      help="every run's CSV and JSON (runs/), the tools' logs (logs/)")
     run.add_argument("--report_dir", default="report",
                      help="results.json and the regenerated gaits (gaits/)")
+    run.add_argument("--robustness_out", default="report/robustness.json",
+                     help="the robustness analysis (docs/conventions.md §8)")
+    run.add_argument("--robustness_phases", type=int, default=4,
+                     help="push phases of the step (robustness.py's default: 20)")
+    run.add_argument("--robustness_push_step_ns", type=float, default=30.0,
+                     help="the push scan's step, N*s")
+    run.add_argument("--robustness_resolution_ns", type=float, default=4.0,
+                     help="the push limits' bisection resolution, N*s")
+    run.add_argument("--robustness_basin", type=int, default=3,
+                     help="the basin slice: N leans x N ankle rates")
     for name in ("cases", "limits"):
         sub = commands.add_parser(name, help=f"the {name} with the flags after --")
         sub.add_argument("--simulate", default="build/tools/simulate")

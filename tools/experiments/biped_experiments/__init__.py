@@ -5,8 +5,10 @@ experiment, report and plotting scripts share:
               settings by label, run and case names, the orbit rule, the
               lowest swing foot of a gait, the robustness searches
   runner      SimulationRunner: launches build/tools/simulate, its "map many
-              simulations" step pluggable (ThreadPoolMap by default)
+              simulations" step on Dask (DaskMap: a LocalCluster or a cluster)
   limits      the robustness limit search: coarse scan, then bisection
+  robustness  the robustness analysis: push map over the step, torso range,
+              basin slice, Floquet multipliers (tools/experiments/robustness.py)
   pd_readings the readings of §4.4's PD that pd_study.py measures, and their
               score against the paper's limits
   files       readers and atomic writers of the project's CSV and JSON files

@@ -6,9 +6,17 @@ bisection, with survival above a fall (non-monotonic) noted.
 
 survives(value) -> (bool, brief) runs one simulation; parallel_map(function,
 items) runs a scan's values (and the bisections) at once, e.g.
-runner.thread_map.  Used by experiments.py's limits and by pd_study.py.
+runner.thread_map.  Used by experiments.py's limits, by pd_study.py and by
+the robustness analysis (biped_experiments/robustness.py), which runs a whole
+search as one task on a worker (search_task) and searches the push over the
+phases of one step (step_push_times) and in both directions (a search's
+`origin` and `sign`: the simulated value is origin + sign * v for the
+searched v >= 0).
 """
 import dataclasses
+
+from biped_experiments import protocol
+from biped_experiments.runner import ExperimentError, SerialMap, SimulationRunner
 
 # What a search keeps of each scan and bisection run (a simulate summary's
 # fields).
@@ -77,3 +85,43 @@ def find_limit(survives, search, parallel_map):
     else:
         result["largest_survived"] = limit
     return result
+
+
+def serial_map(function, items):
+    return SerialMap().map(function, items)
+
+
+def step_push_times(impact_times, phases, step=1):
+    """The push start times at phases k / phases (k = 0 ... phases - 1) of the
+    step from impact `step` to impact `step + 1` (0-based: step 1 is the
+    step that starts at the second impact), or None when the run has too few
+    impacts."""
+    if len(impact_times) < step + 2:
+        return None
+    start, end = impact_times[step], impact_times[step + 1]
+    return [start + (end - start) * k / phases for k in range(phases)]
+
+
+def search_task(spec):
+    """One find_limit as one task (a worker's batch of runs, one after the
+    other).  spec: plain data, {"simulate", "gait", "flags" (every simulate
+    flag of the runs but the searched one), "quantity" (the searched flag),
+    "origin", "sign" (the flag's value is origin + sign * v), "range"
+    (protocol.SearchRange's fields)}.  Returns find_limit's result (values v,
+    not flag values) with "runs" (simulations made), or {"error": message}."""
+    try:
+        runner = SimulationRunner(spec["simulate"], spec["gait"], None, SerialMap(),
+                                  base_flags={})
+        quantity, origin, sign = spec["quantity"], spec["origin"], spec["sign"]
+
+        def survives(value):
+            flag_value = round(origin + sign * value, 12)
+            summary = runner.run(f"{quantity}={flag_value:g}",
+                                 dict(spec["flags"], **{quantity: flag_value}))
+            return not summary["fell"], {k: summary.get(k) for k in BRIEF_FIELDS}
+
+        result = find_limit(survives, protocol.SearchRange(**spec["range"]), serial_map)
+        result["runs"] = runner.count
+        return result
+    except ExperimentError as e:
+        return {"error": str(e)}
