@@ -51,3 +51,11 @@ add_test(NAME report_test
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report_test.py
           --inspect_model=$<TARGET_FILE:inspect_model>)
 set_tests_properties(report_test PROPERTIES TIMEOUT 60)
+
+# The Dask runner on a real cluster: dask-scheduler and two dask-worker on
+# 127.0.0.1 (free ports, torn down), against a LocalCluster and a serial run,
+# and a worker killed mid-run (Debian's python3-distributed).
+add_test(NAME cluster_test
+  COMMAND /usr/bin/python3 -W ignore ${CMAKE_CURRENT_SOURCE_DIR}/cluster_test.py
+          --simulate=$<TARGET_FILE:simulate>)
+set_tests_properties(cluster_test PROPERTIES TIMEOUT 120)
