@@ -25,7 +25,7 @@ import unittest
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TOOLS = os.path.join(ROOT, "tools")
 sys.path.insert(0, os.path.join(TOOLS, "experiments"))
-from biped_experiments import kinematics, limits, pd_readings, protocol  # noqa: E402
+from biped_experiments import kinematics, limits, pd_readings, protocol, robustness  # noqa: E402
 
 MAKE_REPORT = os.path.join(TOOLS, "experiments", "make_report.py")
 
@@ -175,6 +175,100 @@ def make_results(folder):
             "runs": runs, "limits": list(limits.values())}
 
 
+def push_limit(limit, first_fall, non_monotonic=()):
+    """A push search's result as the analysis keeps it."""
+    return {"range": {"lo": 0.0, "hi": 120.0, "step": 30.0, "tolerance": 4.0}, "limit": limit,
+            "first_fall": first_fall, "non_monotonic_survivals": list(non_monotonic)}
+
+
+ROBUST_MIN_FORWARD_NS = 46.25
+ROBUST_TORSO_UPPER = 1.8625
+ROBUST_MULTIPLIER = 0.07584
+
+
+def make_robustness():
+    """The robustness analysis' JSON (biped_experiments/robustness.py), made
+    up: the working RHC with a push map (forward 60 then 46.25 N*s, backward
+    15.5 then past the scan's top), the torso range (the lower end past the
+    scan), a Floquet result and a basin; the paper's RHC falls undisturbed."""
+    grid = robustness.Grid(phases=2, push_step_ns=30.0, resolution_ns=4.0)
+    rhc = {"push_map": [
+        {"phase": 0.0, "time_s": 1.7, "forward": push_limit(60.0, 64.0),
+         "backward": push_limit(15.5, 19.0, non_monotonic=[60.0])},
+        {"phase": 0.5, "time_s": 2.1, "forward": push_limit(ROBUST_MIN_FORWARD_NS, 50.0),
+         "backward": push_limit(None, None)}],
+        "torso": {"lower": dict(push_limit(None, None), range={"hi": 0.9}),
+                  "upper": dict(push_limit(0.8625, 0.87), limit_scale=ROBUST_TORSO_UPPER)},
+        "floquet": {"largest_modulus": ROBUST_MULTIPLIER, "fd_step": 1e-6,
+                    "fixed_point_residual": 3e-10,
+                    "step_check": {"fd_step": 1e-5, "largest_modulus": 0.07585}},
+        "basin": {"cells": [[{"outcome": "walks"}, {"outcome": "falls"}],
+                            [{"outcome": "stands"}, {"outcome": "walks"}]]}}
+    results = {label: {"flags": c.flags, "description": c.description}
+               for label, c in protocol.CONTROLLERS.items()}
+    results["rhc"].update(rhc)
+    for label in results:
+        if label != "rhc":
+            results[label]["note"] = "falls undisturbed (hip_too_low at 1.870 s)"
+    for entry in results.values():
+        entry["summary"] = robustness.summarize(entry)
+    return {"grid": dict(vars(grid), parts=list(grid.parts)),
+            "push_range": vars(grid.push_range()),
+            "paper_marks_ns": {"push": 40.0, "pd_comparison": 17.0}, "results": results,
+            "simulate_runs": 123, "elapsed_s": 4.5}
+
+
+class RobustnessTest(unittest.TestCase):
+
+    def test_summary_is_the_minimum_over_the_phases(self):
+        row = make_robustness()["results"]["rhc"]["summary"]
+        self.assertEqual(row["push_min_forward_ns"], ROBUST_MIN_FORWARD_NS)
+        self.assertEqual(row["push_min_forward_phase"], 0.5)
+        self.assertEqual(row["push_min_backward_ns"], 15.5)
+        self.assertEqual(row["push_capped_backward"], 1)
+        self.assertEqual(row["non_monotonic_phases"], [["backward", 0.0]])
+        self.assertTrue(row["torso_lower_capped"])
+        self.assertAlmostEqual(row["torso_lower_scale"], 0.1)
+        self.assertEqual(row["torso_upper_scale"], ROBUST_TORSO_UPPER)
+        self.assertEqual(row["largest_multiplier"], ROBUST_MULTIPLIER)
+
+    def test_push_times_cover_one_step(self):
+        self.assertEqual(limits.step_push_times([0.8, 1.7, 2.5, 3.3], 4), [1.7, 1.9, 2.1, 2.3])
+        self.assertIsNone(limits.step_push_times([0.8, 1.7], 4))
+
+    def test_transverse_multipliers_drop_the_normal_direction(self):
+        import numpy as np
+        rng = np.random.default_rng(3)
+        normal = np.zeros(10)
+        normal[:5] = rng.normal(size=5)
+        normal /= np.linalg.norm(normal)
+        basis = np.linalg.svd(normal.reshape(10, 1), full_matrices=True)[0][:, 1:]
+        known = np.array([0.9, -0.5, 0.3, 0.2, 0.1, 0.05, 0.0, 0.0, 0.0])
+        mix = rng.normal(size=(9, 9))
+        inner = mix @ np.diag(known) @ np.linalg.inv(mix)
+        # Images on the tangent space, and a normal column that is mapped
+        # onto it too (a start off the surface lands on it).
+        jac = basis @ inner @ basis.T + np.outer(basis @ rng.normal(size=9), normal)
+        values, off_surface = robustness.transverse_multipliers(jac, list(normal))
+        self.assertLess(off_surface, 1e-12)
+        self.assertEqual(len(values), 9)
+        np.testing.assert_allclose(sorted(abs(v) for v in values), sorted(abs(known)),
+                                   atol=1e-9)
+        self.assertAlmostEqual(abs(values[0]), 0.9, places=9)
+
+    def test_the_impact_surface_normal_is_the_foot_height_gradient(self):
+        q = [-0.25, -0.07, 0.41, 0.16, 0.07]
+        n = robustness.impact_surface_normal(q)
+        self.assertAlmostEqual(sum(v * v for v in n), 1.0, places=12)
+        self.assertEqual(n[5:], [0.0] * 5)
+        # Moving along a tangent direction keeps the foot's height.
+        tangent = [n[1], -n[0], 0.0, 0.0, 0.0]
+        h0 = kinematics.joint_positions(q)["swing_foot"][1]
+        h1 = kinematics.joint_positions([a + 1e-5 * t for a, t in zip(q, tangent)])[
+            "swing_foot"][1]
+        self.assertLess(abs(h1 - h0), 1e-9)
+
+
 class MakeReportTest(unittest.TestCase):
 
     def setUp(self):
@@ -188,6 +282,8 @@ class MakeReportTest(unittest.TestCase):
         self.results = make_results(self.folder)
         self.study_path = os.path.join(self.folder, "pd_study.json")
         self.study = make_study()
+        self.robustness_path = os.path.join(self.folder, "robustness.json")
+        self.robustness = make_robustness()
         with open(os.path.join(self.figures_dir, "tiny.png"), "wb") as f:
             f.write(b"\x89PNG tiny")
         point = {"x_rel_min": -0.2, "x_rel_max": 0.2, "max_vx_before_push": 0.7,
@@ -209,12 +305,14 @@ class MakeReportTest(unittest.TestCase):
             json.dump(self.manifest, f)
         with open(self.study_path, "w") as f:
             json.dump(self.study, f)
+        with open(self.robustness_path, "w") as f:
+            json.dump(self.robustness, f)
 
     def make_report(self):
         return subprocess.run(
             [sys.executable, MAKE_REPORT, f"--results={self.results_path}",
              f"--pd_study={self.study_path}", f"--figures={self.manifest_path}",
-             f"--out={self.report_path}"],
+             f"--robustness={self.robustness_path}", f"--out={self.report_path}"],
             capture_output=True, text=True)
 
     def assert_fails_naming(self, *fragments):
@@ -271,6 +369,26 @@ class MakeReportTest(unittest.TestCase):
         self.assertIn(f"hip {HIP_PEAK_MPS:.2f} m/s, centre of mass {COM_PEAK_MPS:.2f} m/s",
                       report)
         self.assertIn("support the centre of mass", report)
+
+    def test_robustness_section(self):
+        report = self.report()
+        self.assertIn("## Robustness over the whole step", report)
+        self.assertIn(f"| `rhc` | **{ROBUST_MIN_FORWARD_NS:g}** (phase 0.50, falls at 50) | "
+                      "**15.5** (phase 0.00, falls at 19); ≥ 120 at 1 phase | ≤ ×0.1 … ×1.86 | "
+                      f"**{ROBUST_MULTIPLIER:.4f}**", report)
+        self.assertIn("| 2 of 4 |", report)
+        self.assertIn("| `rhc-paper` | falls undisturbed (hip_too_low at 1.870 s) |", report)
+        self.assertIn("123 simulations", report)
+
+    def test_missing_robustness(self):
+        self.write_inputs()
+        os.remove(self.robustness_path)
+        self.assert_fails_naming(self.robustness_path, "cannot read")
+
+    def test_robustness_without_its_grid(self):
+        del self.robustness["grid"]
+        self.write_inputs()
+        self.assert_fails_naming(self.robustness_path, "grid", "missing")
 
     def test_missing_pd_study(self):
         self.write_inputs()

@@ -24,6 +24,7 @@ from biped_experiments import cli, files, kinematics, labels, protocol
 from biped_experiments.markdown import g4, table
 from biped_experiments.results import Node
 import fidelity_sections
+import robustness_section
 
 # The paper's numbers (§4, Table 2): the only values not read from our tools.
 PAPER = {
@@ -686,10 +687,12 @@ def figures_section(manifest, manifest_path, report_dir):
     return "\n".join(parts)
 
 
-def build_report(results_path, study_path, figures_path, report_dir, job_started_at):
+def build_report(results_path, study_path, figures_path, report_dir, job_started_at,
+                 robustness_path):
     node = Node.read(results_path)
     study = Node.read(study_path)
     manifest = Node.read(figures_path)
+    robust = Node.read(robustness_path)
     results = Results(node)
     gaits = node["gaits"]
     for label in ("literal", "landing"):  # the gait files exist and read
@@ -718,6 +721,7 @@ def build_report(results_path, study_path, figures_path, report_dir, job_started
         fidelity_sections.pd_reading_section(study, results, PAPER),
         fidelity_sections.hip_or_com_section(manifest, PAPER),
         limits_section(results, limits),
+        robustness_section.robustness_section(robust, manifest),
         experiments_section(results),
         pd_section(results),
         observations_section(results, limits, gaits),
@@ -731,13 +735,16 @@ def main():
     parser.add_argument("--results", default="report/results.json")
     parser.add_argument("--pd_study", default="report/pd_study.json")
     parser.add_argument("--figures", default="report/figures/figures.json")
+    parser.add_argument("--robustness", default="report/robustness.json",
+                        help="the robustness analysis (experiments.py reproduce, robustness.py)")
     parser.add_argument("--out", default="report/REPORT.md")
     parser.add_argument("--job_started_at", type=float, default=None,
                         help="epoch seconds when the job started after the build (optional)")
     a = parser.parse_args()
     try:
         text = build_report(a.results, a.pd_study, a.figures,
-                            os.path.dirname(os.path.abspath(a.out)), a.job_started_at)
+                            os.path.dirname(os.path.abspath(a.out)), a.job_started_at,
+                            a.robustness)
     except files.InputError as e:
         files.fail(e)
     files.write_text_atomically(a.out, text)

@@ -26,7 +26,7 @@ import time
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import biped_plot  # noqa: E402  (puts tools/experiments on sys.path)
 import plot_gait  # noqa: E402
-from biped_experiments import cli, files, labels, protocol  # noqa: E402
+from biped_experiments import cli, files, labels, protocol, robustness  # noqa: E402
 from biped_experiments.results import Node  # noqa: E402
 
 import matplotlib  # noqa: E402
@@ -388,6 +388,29 @@ def draw_one(spec, results, results_path, runs_dir, out_dir):
                  "runs": names}, **extra)
 
 
+def draw_robustness(path, out_dir):
+    """The robustness analysis' push map (biped_experiments/robustness.py);
+    returns its manifest entry."""
+    doc = files.read_json(path)
+    for key in ("results", "push_range", "grid", "paper_marks_ns"):
+        if key not in doc:
+            raise files.InputError(f"{path}: missing '{key}'")
+    file_name = "robustness_push_map.png"
+    robustness.draw_push_map(doc, os.path.join(out_dir, file_name))
+    grid = doc["grid"]
+    caption = (f"Push map: the largest impulse survived (pinned foot, {grid['duration_s']:g} s "
+               f"runs) vs the phase of the step from E0's second impact at which the 0.01 s "
+               f"push starts, forward (solid) and backward (dashed), per controller setting "
+               f"({', '.join(f'`{k}`' for k in doc['results'])}; a setting that falls "
+               f"undisturbed has no line); {grid['phases']} phases, scan step "
+               f"{doc['push_range']['step']:g} N·s, bisection to "
+               f"{doc['push_range']['tolerance']:g} N·s; open circles: survived the scan's top "
+               f"({doc['push_range']['hi']:g} N·s). Dotted: the paper's 40 N·s (§4.1) and "
+               f"17 N·s (§4.4).")
+    return {"file": file_name, "paper_figure": "Robustness", "caption": caption,
+            "robustness": path}
+
+
 def check_results(path, results):
     """The entries the figures need, or an InputError naming the first gap."""
     for key in ("gaits", "runs"):
@@ -409,6 +432,8 @@ def main():
     parser.add_argument("--runs_dir", default="build/reproduction/runs")
     parser.add_argument("--out_dir", default="report/figures")
     parser.add_argument("--jobs", type=int, default=os.cpu_count())
+    parser.add_argument("--robustness", default="",
+                        help="the robustness analysis' JSON: its push map too (empty: none)")
     a = parser.parse_args()
     cli.at_least_one("jobs", a.jobs)
     started = time.monotonic()
@@ -420,9 +445,15 @@ def main():
             futures = [pool.submit(draw_one, spec, results, a.results, a.runs_dir, a.out_dir)
                        for spec in FIGURE_SPECS]
             entries = []
+            robustness_future = (pool.submit(draw_robustness, a.robustness, a.out_dir)
+                                 if a.robustness else None)
             for spec, future in zip(FIGURE_SPECS, futures):
                 entries.append(future.result())
                 print(f"plot_report: wrote {os.path.join(a.out_dir, spec[0])}", file=sys.stderr)
+            if robustness_future:
+                entries.append(robustness_future.result())
+                print(f"plot_report: wrote {os.path.join(a.out_dir, entries[-1]['file'])}",
+                      file=sys.stderr)
     except files.InputError as e:
         files.fail(e)
     manifest = {"generated_by": "tools/plotting/plot_report.py", "results": a.results,

@@ -9,6 +9,8 @@
 # the build.
 #
 #   tools/scripts/reproduce.sh            # JOBS=n to change the parallel simulations (default: nproc)
+#   ROBUSTNESS_FLAGS="--robustness_phases=20 --robustness_resolution_ns=0.5" tools/scripts/reproduce.sh
+#                                         # a finer robustness grid (past the 60 s budget)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 cd "$root"
@@ -25,14 +27,16 @@ elapsed() { awk -v a="$started_at" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f",
 
 echo "== Gaits and experiments ($jobs parallel simulations)" >&2
 "$python" tools/experiments/experiments.py --jobs="$jobs" reproduce --build_dir=build \
-  --gait_flags=data/paper_gait.flags --out_dir="$runs_dir" --report_dir=report
+  --gait_flags=data/paper_gait.flags --out_dir="$runs_dir" --report_dir=report \
+  --robustness_out=report/robustness.json ${ROBUSTNESS_FLAGS:-}
 echo "== The PD study ($(elapsed) s so far)" >&2
 "$python" tools/experiments/pd_study.py --jobs="$jobs" --build_dir=build \
   --results=report/results.json --out=report/pd_study.json
 echo "== Figures ($(elapsed) s so far)" >&2
 "$python" tools/plotting/plot_report.py --jobs="$jobs" --results=report/results.json \
-  --runs_dir="$runs_dir/runs" --out_dir=report/figures
+  --runs_dir="$runs_dir/runs" --out_dir=report/figures --robustness=report/robustness.json
 echo "== Report ($(elapsed) s so far)" >&2
 "$python" tools/experiments/make_report.py --results=report/results.json \
-  --pd_study=report/pd_study.json --figures=report/figures/figures.json --out=report/REPORT.md --job_started_at="$started_at"
+  --pd_study=report/pd_study.json --figures=report/figures/figures.json \
+  --robustness=report/robustness.json --out=report/REPORT.md --job_started_at="$started_at"
 echo "== Done: report/REPORT.md; the job after the build took $(elapsed) s" >&2

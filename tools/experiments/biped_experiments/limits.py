@@ -15,7 +15,8 @@ searched v >= 0).
 """
 import dataclasses
 
-from biped_experiments import protocol
+# Names, not the module (runner.py says why).
+from biped_experiments.protocol import SearchRange
 from biped_experiments.runner import ExperimentError, SerialMap, SimulationRunner
 
 # What a search keeps of each scan and bisection run (a simulate summary's
@@ -120,7 +121,10 @@ def search_task(spec):
                                  dict(spec["flags"], **{quantity: flag_value}))
             return not summary["fell"], {k: summary.get(k) for k in BRIEF_FIELDS}
 
-        result = find_limit(survives, protocol.SearchRange(**spec["range"]), serial_map)
+        result = find_limit(survives, SearchRange(**spec["range"]), serial_map)
+        # The range as given (a dataclass that travelled by value has lost
+        # its fields for dataclasses.asdict).
+        result["range"] = dict(spec["range"])
         result["runs"] = runner.count
         return result
     except ExperimentError as e:

@@ -58,6 +58,9 @@ STRIDE_RUN_PERIODS = 1.5
 BRIEF = ("fell", "fall_reason", "fall_time", "steps")
 
 
+PARTS = ("push", "torso", "basin", "floquet")
+
+
 @dataclasses.dataclass(frozen=True)
 class Grid:
     """What the analysis computes, and how finely."""
@@ -76,6 +79,7 @@ class Grid:
     fd_step: float = 1e-6            # the Floquet Jacobian's state step
     duration_s: float = protocol.DURATION_S
     contact: str = "pinned"
+    parts: tuple = PARTS             # which of PARTS to compute
 
     def push_range(self):
         return protocol.SearchRange(lo=0.0, hi=self.push_max_ns, step=self.push_step_ns,
@@ -243,8 +247,8 @@ def protocol_settings():
 def _brief_limit(result):
     """A search's result as the analysis keeps it (no scan/bisection runs'
     briefs when kept short)."""
-    keep = ("limit", "first_fall", "largest_survived", "non_monotonic_survivals", "note",
-            "runs", "scan", "bisection", "error")
+    keep = ("range", "limit", "first_fall", "largest_survived", "non_monotonic_survivals",
+            "note", "runs", "scan", "bisection", "error")
     return {k: result[k] for k in keep if k in result}
 
 
@@ -276,21 +280,26 @@ def analyse(backend, simulate, gait, settings, grid, progress=None):
                                   "end_s": summary["impact_times"][2]}
             entry["push_map"] = [{"phase": k / grid.phases, "time_s": t}
                                  for k, t in enumerate(push_times)]
-            for k, t in enumerate(push_times):
+            for k, t in enumerate(push_times if "push" in grid.parts else []):
                 for direction, sign in DIRECTIONS.items():
                     tasks.append(((s.label, "push", k, direction), dict(
                         common, kind="search", quantity="impulse_ns", origin=0.0, sign=sign,
                         flags=dict(base[s.label], impulse_time_s=t),
                         range=dataclasses.asdict(grid.push_range()))))
-            for side, sign, search in zip(("lower", "upper"), (-1.0, 1.0), grid.torso_ranges()):
+            for side, sign, search in zip(("lower", "upper"), (-1.0, 1.0),
+                                          grid.torso_ranges() if "torso" in grid.parts else ()):
                 tasks.append(((s.label, "torso", side), dict(
                     common, kind="search", quantity="torso_mass_scale", origin=1.0, sign=sign,
                     flags=base[s.label], range=dataclasses.asdict(search))))
             period = summary["impact_times"][2] - summary["impact_times"][1]
-            tasks.append(((s.label, "floquet"), dict(
-                common, kind="floquet", flags=dict(base[s.label]),
-                x0=summary["post_impact_states"][-1],
-                stride_run_s=round(STRIDE_RUN_PERIODS * period, 6), fd_step=grid.fd_step)))
+            if "floquet" in grid.parts:
+                tasks.append(((s.label, "floquet"), dict(
+                    common, kind="floquet", flags=dict(base[s.label]),
+                    x0=summary["post_impact_states"][-1],
+                    stride_run_s=round(STRIDE_RUN_PERIODS * period, 6),
+                    fd_step=grid.fd_step)))
+        if "basin" not in grid.parts:
+            continue
         leans, rates = grid.basin_axes()
         entry["basin"] = {"lean_rad": leans, "ankle_rate_rad_s": rates,
                           "walk_steps": BASIN_WALK_STEPS, "cells": [None] * len(leans)}
@@ -331,12 +340,13 @@ def summarize(entry):
     or undisturbed), the torso range and the largest |lambda|."""
     row = {"push_min_forward_ns": None, "push_min_backward_ns": None,
            "push_min_forward_phase": None, "push_min_backward_phase": None,
+           "push_min_forward_first_fall_ns": None, "push_min_backward_first_fall_ns": None,
            "push_capped_forward": None, "push_capped_backward": None,
            "torso_lower_scale": None, "torso_upper_scale": None, "largest_multiplier": None,
            "non_monotonic_phases": []}
     if "push_map" not in entry:
         return row
-    for direction in DIRECTIONS:
+    for direction in DIRECTIONS if "forward" in entry["push_map"][0] else ():
         values = []
         for point in entry["push_map"]:
             limit = point[direction]
@@ -349,10 +359,19 @@ def summarize(entry):
         lowest = min(values)
         row[f"push_min_{direction}_ns"] = None if math.isinf(lowest[0]) else lowest[0]
         row[f"push_min_{direction}_phase"] = lowest[1]
+        at_lowest = entry["push_map"][[p for _, p in values].index(lowest[1])][direction]
+        row[f"push_min_{direction}_first_fall_ns"] = at_lowest.get("first_fall")
         row[f"push_capped_{direction}"] = sum(math.isinf(v) for v, _ in values)
     torso = entry.get("torso", {})
-    for side in ("lower", "upper"):
-        row[f"torso_{side}_scale"] = torso.get(side, {}).get("limit_scale")
+    for side, sign in (("lower", -1.0), ("upper", 1.0)):
+        search = torso.get(side)
+        if search is None:
+            continue
+        # Survived the whole scan: the limit is at least the scan's end.
+        capped = search["limit"] is None and search.get("first_fall") is None
+        row[f"torso_{side}_capped"] = capped
+        row[f"torso_{side}_scale"] = (round(1.0 + sign * search["range"]["hi"], 12) if capped
+                                      else search.get("limit_scale"))
     floquet = entry.get("floquet")
     if floquet and "largest_modulus" in floquet:
         row["largest_multiplier"] = floquet["largest_modulus"]

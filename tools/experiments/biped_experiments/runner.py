@@ -26,7 +26,9 @@ import os
 import subprocess
 import threading
 
-from biped_experiments import protocol
+# Names, not the module: a task's function travels by value with the globals
+# it names, and the protocol module (its NamedTuple) does not pickle.
+from biped_experiments.protocol import RUN_FLAGS
 
 
 class ExperimentError(Exception):
@@ -99,7 +101,7 @@ class DaskMap:
         else:
             self.cluster = distributed.LocalCluster(
                 n_workers=jobs or os.cpu_count(), threads_per_worker=1, processes=True,
-                dashboard_address=None, silence_logs=logging.ERROR)
+                host="127.0.0.1", dashboard_address=":0", silence_logs=logging.ERROR)
             self.client = distributed.Client(self.cluster, set_as_default=False)
 
     def workers(self):
@@ -112,7 +114,11 @@ class DaskMap:
         items = list(items)
         if not items:
             return []
-        futures = self.client.map(function, items, pure=False)
+        # A local function: Dask's pickle falls back to cloudpickle for it,
+        # which takes `function` (this package's, registered) by value.
+        def call(item, function=function):
+            return function(item)
+        futures = self.client.map(call, items, pure=False)
         if progress:
             for _ in self._distributed.as_completed(futures, loop=self.client.loop):
                 progress(1)
@@ -190,7 +196,7 @@ class SimulationRunner:
         self.backend = backend
         self.extra_flags = list(extra_flags)
         self.write_csv = write_csv
-        self.base_flags = dict(protocol.RUN_FLAGS if base_flags is None else base_flags)
+        self.base_flags = dict(RUN_FLAGS if base_flags is None else base_flags)
         self._lock = threading.Lock()
         self.count = 0
 
