@@ -219,5 +219,67 @@ class ClusterTest(unittest.TestCase):
         self.assertEqual(set(attempts), set(range(len(items))))
 
 
+ROBUSTNESS = os.path.join(ROOT, "tools", "experiments", "robustness.py")
+
+
+class RobustnessToolTest(unittest.TestCase):
+    """tools/experiments/robustness.py end to end on a tiny grid, and what
+    bad input gets: one line naming it, exit 2, no output."""
+
+    def setUp(self):
+        self._tmp = tempfile.TemporaryDirectory()
+        self.addCleanup(self._tmp.cleanup)
+        self.out = os.path.join(self._tmp.name, "robustness.json")
+        self.figure = os.path.join(self._tmp.name, "push_map.png")
+
+    def run_tool(self, *flags):
+        return subprocess.run([sys.executable, "-W", "ignore", ROBUSTNESS, f"--simulate={SIMULATE}",
+                               f"--gait={GAIT}", f"--out={self.out}", f"--figure={self.figure}",
+                               "--jobs=2"] + list(flags),
+                              capture_output=True, text=True, timeout=120)
+
+    def assert_fails_naming(self, fragment, *flags):
+        done = self.run_tool(*flags)
+        self.assertEqual(done.returncode, 2, done.stderr)
+        lines = done.stderr.strip().splitlines()
+        self.assertEqual(len(lines), 1, done.stderr)
+        self.assertIn(fragment, lines[0])
+        self.assertFalse(os.path.exists(self.out))
+        self.assertFalse(os.path.exists(self.figure))
+
+    def test_a_tiny_analysis(self):
+        done = self.run_tool("--controllers=rhc", "--phases=1", "--push_step_ns=60",
+                             "--resolution_ns=20", "--duration_s=3", "--parts=push,floquet")
+        self.assertEqual(done.returncode, 0, done.stderr)
+        self.assertIn("1/3 tasks", done.stderr)          # the progress bar
+        with open(self.out) as f:
+            doc = json.load(f)
+        entry = doc["results"]["rhc"]
+        self.assertEqual(len(entry["push_map"]), 1)
+        floquet = entry["floquet"]
+        self.assertTrue(floquet["converged"])
+        self.assertEqual(len(floquet["moduli"]), 9)
+        self.assertLess(floquet["largest_modulus"], 1.0)     # the gait is stable
+        self.assertLess(floquet["off_surface"], 1e-6)
+        self.assertLess(floquet["step_check"]["difference"], 1e-2)
+        self.assertEqual(entry["summary"]["largest_multiplier"], floquet["largest_modulus"])
+        self.assertGreater(os.path.getsize(self.figure), 1000)
+
+    def test_bad_input(self):
+        self.assert_fails_naming("--phases", "--phases=0")
+        self.assert_fails_naming("--resolution_ns", "--resolution_ns=nan")
+        self.assert_fails_naming("--bogus", "--bogus=1")
+        self.assert_fails_naming("--controllers", "--controllers=nobody")
+        self.assert_fails_naming("--parts", "--parts=push,dreams")
+        self.assert_fails_naming("--simulate", "--simulate=/nonexistent/simulate")
+        self.assert_fails_naming("/nonexistent/gait.csv", "--gait=/nonexistent/gait.csv")
+        self.assert_fails_naming("--out", "--out=/nonexistent/x.json")
+        self.assert_fails_naming("--controller: unknown controller", "--", "--controller=foo")
+        self.assert_fails_naming("--scheduler", "--scheduler=localhost")
+        nobody = f"tcp://127.0.0.1:{free_port()}"   # nothing listens there
+        self.assert_fails_naming(f"--scheduler: cannot connect to {nobody}",
+                                 f"--scheduler={nobody}", "--scheduler_timeout_s=1")
+
+
 if __name__ == "__main__":
     unittest.main()

@@ -72,13 +72,14 @@ def parse_basin(text):
 
 
 def grid_from_flags(a):
-    for flag, value, lo in (("phases", a.phases, 1), ("push_max_ns", a.push_max_ns, 0.0),
+    cli.at_least_one("phases", a.phases)
+    for flag, value, lo in (("push_max_ns", a.push_max_ns, 0.0),
                             ("push_step_ns", a.push_step_ns, 0.0),
                             ("resolution_ns", a.resolution_ns, 0.0),
                             ("torso_step", a.torso_step, 0.0),
                             ("torso_resolution", a.torso_resolution, 0.0),
                             ("fd_step", a.fd_step, 0.0), ("duration_s", a.duration_s, 0.0)):
-        if not (value > lo and value < float("inf")) and not (flag == "phases" and value >= 1):
+        if not (value > lo and value < float("inf")):
             cli.flag_error(flag, f"must be a finite number > {lo:g}")
     if a.push_step_ns > a.push_max_ns:
         cli.flag_error("push_step_ns", "must be <= --push_max_ns")
@@ -94,11 +95,16 @@ def grid_from_flags(a):
         cli.flag_error("contact", f"unknown contact '{a.contact}' (valid: "
                        f"{', '.join(protocol.CONTACTS)})")
     lean, rate = parse_basin(a.basin)
+    parts = tuple(p for p in a.parts.split(",") if p)
+    unknown = [p for p in parts if p not in robustness.PARTS]
+    if unknown or not parts:
+        cli.flag_error("parts", f"unknown part '{','.join(unknown)}' (valid: "
+                       f"{', '.join(robustness.PARTS)})")
     return robustness.Grid(phases=a.phases, push_max_ns=a.push_max_ns,
                            push_step_ns=a.push_step_ns, resolution_ns=a.resolution_ns,
                            torso_step=a.torso_step, torso_resolution=a.torso_resolution,
                            basin_lean=lean, basin_rate=rate, fd_step=a.fd_step,
-                           duration_s=a.duration_s, contact=a.contact)
+                           duration_s=a.duration_s, contact=a.contact, parts=parts)
 
 
 def settings_from_flags(a):
@@ -166,6 +172,8 @@ def main():
                         help="the Floquet Jacobian's state step")
     parser.add_argument("--duration_s", type=float, default=robustness.Grid.duration_s)
     parser.add_argument("--contact", default=robustness.Grid.contact)
+    parser.add_argument("--parts", default=",".join(robustness.PARTS),
+                        help=f"which parts to compute ({', '.join(robustness.PARTS)})")
     parser.add_argument("--out", default="robustness.json")
     parser.add_argument("--figure", default="", help="the push-map figure (PNG); empty: none")
     parser.add_argument("extra", nargs="*", help="simulate flags of one setting")

@@ -148,6 +148,8 @@ def add_backend_flags(parser):
     parser.add_argument("--scheduler", default="",
                         help="tcp://host:port of a running Dask scheduler (dask-scheduler, "
                              "dask-ssh, a job queue); empty: a LocalCluster of --jobs workers")
+    parser.add_argument("--scheduler_timeout_s", type=float, default=CONNECT_TIMEOUT_S,
+                        help="how long to try to reach --scheduler, s")
 
 
 def backend_from_flags(a):
@@ -157,8 +159,11 @@ def backend_from_flags(a):
     cli.at_least_one("jobs", a.jobs)
     if a.scheduler and "://" not in a.scheduler:
         cli.flag_error("scheduler", f"'{a.scheduler}' is not an address like tcp://host:port")
+    if not 0 < a.scheduler_timeout_s < float("inf"):
+        cli.flag_error("scheduler_timeout_s", "must be a finite number > 0")
     try:
-        return DaskMap(jobs=a.jobs, scheduler=a.scheduler or None)
+        return DaskMap(jobs=a.jobs, scheduler=a.scheduler or None,
+                       connect_timeout_s=a.scheduler_timeout_s)
     except SchedulerError as e:
         cli.flag_error("scheduler", str(e))
 
