@@ -54,7 +54,8 @@ DASK_WORKER = shutil.which("dask-worker") or "/usr/bin/dask-worker"
 # The small analysis: the working RHC, 3 s runs, two push phases each way and
 # the torso range, coarsely.
 SETTINGS = [robustness.Setting("rhc", {"controller": "rhc"})]
-GRID = robustness.Grid(phases=2, push_max_ns=90.0, push_step_ns=30.0, resolution_ns=10.0,
+GRID = robustness.Grid(phases=2, push_max_ns=90.0, push_step_ns=30.0, push_fine_max_ns=30.0,
+                       push_fine_step_ns=30.0, resolution_ns=10.0,
                        torso_min=0.5, torso_max=2.0, torso_step=0.5, torso_resolution=0.2,
                        duration_s=3.0, parts=("push", "torso"))
 
@@ -249,6 +250,7 @@ class RobustnessToolTest(unittest.TestCase):
 
     def test_a_tiny_analysis(self):
         done = self.run_tool("--controllers=rhc", "--phases=1", "--push_step_ns=60",
+                             "--push_fine_max_ns=60", "--push_fine_step_ns=60",
                              "--resolution_ns=20", "--duration_s=3", "--parts=push,floquet")
         self.assertEqual(done.returncode, 0, done.stderr)
         self.assertIn("1/3 tasks", done.stderr)          # the progress bar
@@ -268,6 +270,7 @@ class RobustnessToolTest(unittest.TestCase):
     def test_bad_input(self):
         self.assert_fails_naming("--phases", "--phases=0")
         self.assert_fails_naming("--resolution_ns", "--resolution_ns=nan")
+        self.assert_fails_naming("--resolution_ns", "--resolution_ns=1")   # >= the fine step
         self.assert_fails_naming("--bogus", "--bogus=1")
         self.assert_fails_naming("--controllers", "--controllers=nobody")
         self.assert_fails_naming("--parts", "--parts=push,dreams")

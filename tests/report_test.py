@@ -232,6 +232,16 @@ class RobustnessTest(unittest.TestCase):
         self.assertEqual(row["torso_upper_scale"], ROBUST_TORSO_UPPER)
         self.assertEqual(row["largest_multiplier"], ROBUST_MULTIPLIER)
 
+    def test_the_push_scan_is_fine_then_coarse(self):
+        scan = limits.TwoStepRange(lo=0.0, hi=95.0, step=30.0, tolerance=0.5, fine_hi=10.0,
+                                   fine_step=2.5)
+        self.assertEqual(scan.grid(), [0.0, 2.5, 5.0, 7.5, 10.0, 40.0, 70.0, 95.0])
+        found = limits.find_limit(lambda v: (v < 4.0 or 8.0 < v < 50.0, {}), scan,
+                                  LimitSearchTest.serial_map)
+        self.assertLessEqual(found["limit"], 4.0)         # the fall at 5 ...
+        self.assertGreater(found["limit"], 3.5)
+        self.assertEqual(found["non_monotonic_survivals"], [10.0, 40.0])  # ... and the island
+
     def test_push_times_cover_one_step(self):
         self.assertEqual(limits.step_push_times([0.8, 1.7, 2.5, 3.3], 4), [1.7, 1.9, 2.1, 2.3])
         self.assertIsNone(limits.step_push_times([0.8, 1.7], 4))

@@ -151,17 +151,26 @@ def execute_runs(runner, planned):
             for name, run in planned.items()}
 
 
+# The main job's push scan: 0, 2.5, ..., 10 N*s, then every
+# --robustness_push_step_ns up to 120.
+ROBUSTNESS_FINE_STEP_NS = 2.5
+ROBUSTNESS_FINE_MAX_NS = 10.0
+
+
 def robustness_grid(a):
     """The reproduction's robustness grid (coarse: the main job's budget)."""
     for flag in ("robustness_phases", "robustness_push_step_ns", "robustness_resolution_ns"):
         if not 0 < getattr(a, flag) < float("inf"):
             cli.flag_error(flag, "must be a finite number > 0")
-    if a.robustness_resolution_ns >= a.robustness_push_step_ns:
-        cli.flag_error("robustness_resolution_ns", "must be < --robustness_push_step_ns")
+    if a.robustness_resolution_ns >= ROBUSTNESS_FINE_STEP_NS:
+        cli.flag_error("robustness_resolution_ns", f"must be < {ROBUSTNESS_FINE_STEP_NS:g} "
+                       "(the scan's fine step)")
     lean, rate = (a.robustness_basin, a.robustness_basin)
     if lean < 1:
         cli.flag_error("robustness_basin", "must be >= 1")
     return robustness.Grid(phases=a.robustness_phases, push_step_ns=a.robustness_push_step_ns,
+                           push_fine_step_ns=ROBUSTNESS_FINE_STEP_NS,
+                           push_fine_max_ns=ROBUSTNESS_FINE_MAX_NS,
                            resolution_ns=a.robustness_resolution_ns, torso_step=0.25,
                            torso_resolution=0.05, torso_max=2.5, basin_lean=lean,
                            basin_rate=rate)
@@ -296,7 +305,7 @@ def main():
                      help="push phases of the step (robustness.py's default: 20)")
     run.add_argument("--robustness_push_step_ns", type=float, default=30.0,
                      help="the push scan's step, N*s")
-    run.add_argument("--robustness_resolution_ns", type=float, default=4.0,
+    run.add_argument("--robustness_resolution_ns", type=float, default=2.0,
                      help="the push limits' bisection resolution, N*s")
     run.add_argument("--robustness_basin", type=int, default=3,
                      help="the basin slice: N leans x N ankle rates")

@@ -75,6 +75,8 @@ def grid_from_flags(a):
     cli.at_least_one("phases", a.phases)
     for flag, value, lo in (("push_max_ns", a.push_max_ns, 0.0),
                             ("push_step_ns", a.push_step_ns, 0.0),
+                            ("push_fine_max_ns", a.push_fine_max_ns, 0.0),
+                            ("push_fine_step_ns", a.push_fine_step_ns, 0.0),
                             ("resolution_ns", a.resolution_ns, 0.0),
                             ("torso_step", a.torso_step, 0.0),
                             ("torso_resolution", a.torso_resolution, 0.0),
@@ -83,8 +85,12 @@ def grid_from_flags(a):
             cli.flag_error(flag, f"must be a finite number > {lo:g}")
     if a.push_step_ns > a.push_max_ns:
         cli.flag_error("push_step_ns", "must be <= --push_max_ns")
-    if a.resolution_ns >= a.push_step_ns:
-        cli.flag_error("resolution_ns", "must be < --push_step_ns")
+    if a.push_fine_max_ns > a.push_max_ns:
+        cli.flag_error("push_fine_max_ns", "must be <= --push_max_ns")
+    if a.push_fine_step_ns > a.push_fine_max_ns:
+        cli.flag_error("push_fine_step_ns", "must be <= --push_fine_max_ns")
+    if a.resolution_ns >= a.push_fine_step_ns:
+        cli.flag_error("resolution_ns", "must be < --push_fine_step_ns")
     if a.torso_resolution >= a.torso_step:
         cli.flag_error("torso_resolution", "must be < --torso_step")
     if not 0 < a.torso_step <= 0.9:
@@ -101,7 +107,8 @@ def grid_from_flags(a):
         cli.flag_error("parts", f"unknown part '{','.join(unknown)}' (valid: "
                        f"{', '.join(robustness.PARTS)})")
     return robustness.Grid(phases=a.phases, push_max_ns=a.push_max_ns,
-                           push_step_ns=a.push_step_ns, resolution_ns=a.resolution_ns,
+                           push_step_ns=a.push_step_ns, push_fine_max_ns=a.push_fine_max_ns,
+                           push_fine_step_ns=a.push_fine_step_ns, resolution_ns=a.resolution_ns,
                            torso_step=a.torso_step, torso_resolution=a.torso_resolution,
                            basin_lean=lean, basin_rate=rate, fd_step=a.fd_step,
                            duration_s=a.duration_s, contact=a.contact, parts=parts)
@@ -163,6 +170,11 @@ def main():
     parser.add_argument("--phases", type=int, default=robustness.Grid.phases)
     parser.add_argument("--push_max_ns", type=float, default=robustness.Grid.push_max_ns)
     parser.add_argument("--push_step_ns", type=float, default=robustness.Grid.push_step_ns)
+    parser.add_argument("--push_fine_max_ns", type=float,
+                        default=robustness.Grid.push_fine_max_ns,
+                        help="the push scan steps by --push_fine_step_ns up to here")
+    parser.add_argument("--push_fine_step_ns", type=float,
+                        default=robustness.Grid.push_fine_step_ns)
     parser.add_argument("--resolution_ns", type=float, default=robustness.Grid.resolution_ns)
     parser.add_argument("--torso_step", type=float, default=robustness.Grid.torso_step)
     parser.add_argument("--torso_resolution", type=float,

@@ -11,6 +11,14 @@ from biped_experiments.robustness import BASIN_WALK_STEPS
 FIGURE_FILE = "robustness_push_map.png"
 
 
+def scan_text(push):
+    text = ""
+    if push.has("fine_step"):
+        text = (f"by {g4(push['fine_step'].num())} N·s up to {g4(push['fine_hi'].num())} N·s, "
+                "then ")
+    return text + f"by {g4(push['step'].num())} N·s up to {g4(push['hi'].num())} N·s"
+
+
 def push_cell(row, direction, top):
     value = row[f"push_min_{direction}_ns"].num_or_none()
     phase = row[f"push_min_{direction}_phase"].num_or_none()
@@ -77,9 +85,9 @@ def robustness_section(doc, manifest):
     lines = [
         "## Robustness over the whole step", "",
         f"`tools/experiments/robustness.py` (run by the main job with a coarse grid: "
-        f"{grid['phases'].num():.0f} push phases, scan step {g4(push['step'].num())} N·s up to "
-        f"{g4(top)} N·s, bisection to {g4(push['tolerance'].num())} N·s; the tool's defaults are "
-        "20 phases and 0.5 N·s). Pinned foot, "
+        f"{grid['phases'].num():.0f} push phases, scan {scan_text(push)}, bisection to "
+        f"{g4(push['tolerance'].num())} N·s; the tool's defaults are 20 phases, a scan by 1 N·s "
+        "to 10 and by 10 to 120, and 0.5 N·s). Pinned foot, "
         f"{grid['duration_s'].num():g} s runs. The push (0.01 s at the hip) starts at a phase "
         "of the step from E0's second impact to its third; forward is +x. The torso range is "
         "the mass/inertia scale's lower and upper limits (scan step "

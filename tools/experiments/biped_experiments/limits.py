@@ -14,6 +14,7 @@ phases of one step (step_push_times) and in both directions (a search's
 searched v >= 0).
 """
 import dataclasses
+import math
 
 # Names, not the module (runner.py says why).
 from biped_experiments.protocol import SearchRange
@@ -88,6 +89,34 @@ def find_limit(survives, search, parallel_map):
     return result
 
 
+@dataclasses.dataclass(frozen=True)
+class TwoStepRange:
+    """A search whose scan is fine near lo and coarse above: lo, lo +
+    fine_step, ..., fine_hi, then fine_hi + step, ... up to hi (and hi), then
+    bisection to tolerance like protocol.SearchRange.  A controller whose
+    limit is a few N*s and falls between two coarse values (the PD's pushes)
+    needs the fine part; one that survives tens (the RHC's) the coarse part."""
+    lo: float
+    hi: float
+    step: float
+    tolerance: float
+    fine_hi: float
+    fine_step: float
+
+    def grid(self):
+        fine = int(math.floor((self.fine_hi - self.lo) / self.fine_step + 1e-9))
+        coarse = int(math.floor((self.hi - self.fine_hi) / self.step + 1e-9))
+        values = [self.lo + k * self.fine_step for k in range(fine + 1)]
+        values += [self.fine_hi + k * self.step for k in range(1, coarse + 1)]
+        return sorted({round(v, 10) for v in values + [self.fine_hi, self.hi]})
+
+
+def search_range(fields):
+    """The search of a task's plain "range": a TwoStepRange when it has a fine
+    part, else a protocol.SearchRange."""
+    return TwoStepRange(**fields) if "fine_step" in fields else SearchRange(**fields)
+
+
 def serial_map(function, items):
     return SerialMap().map(function, items)
 
@@ -108,7 +137,7 @@ def search_task(spec):
     other).  spec: plain data, {"simulate", "gait", "flags" (every simulate
     flag of the runs but the searched one), "quantity" (the searched flag),
     "origin", "sign" (the flag's value is origin + sign * v), "range"
-    (protocol.SearchRange's fields)}.  Returns find_limit's result (values v,
+    (protocol.SearchRange's or TwoStepRange's fields)}.  Returns find_limit's result (values v,
     not flag values) with "runs" (simulations made), or {"error": message}."""
     try:
         runner = SimulationRunner(spec["simulate"], spec["gait"], None, SerialMap(),
@@ -121,7 +150,7 @@ def search_task(spec):
                                  dict(spec["flags"], **{quantity: flag_value}))
             return not summary["fell"], {k: summary.get(k) for k in BRIEF_FIELDS}
 
-        result = find_limit(survives, SearchRange(**spec["range"]), serial_map)
+        result = find_limit(survives, search_range(spec["range"]), serial_map)
         # The range as given (a dataclass that travelled by value has lost
         # its fields for dataclasses.asdict).
         result["range"] = dict(spec["range"])

@@ -3,9 +3,9 @@
 
   push map   for `phases` phases of one step (E0's step from its second
              impact to its third) and both directions, the largest impulse
-             survived: limits.find_limit's coarse scan then bisection (the
-             report's limits at 2.21 s, at every phase), non-monotonic cases
-             noted;
+             survived: limits.find_limit's scan (fine up to push_fine_max_ns,
+             coarse above: limits.TwoStepRange) then bisection (the report's
+             limits at 2.21 s, at every phase), non-monotonic cases noted;
   torso      the torso mass/inertia scale's lower and upper limits (the same
              search, down from 1 and up from 1);
   basin      a slice of the basin of attraction: starts from rest leaning
@@ -43,7 +43,7 @@ import os
 import time
 
 from biped_experiments import kinematics, protocol
-from biped_experiments.limits import search_task, step_push_times
+from biped_experiments.limits import TwoStepRange, search_task, step_push_times
 from biped_experiments.runner import (ExperimentError, SerialMap, SimulationRunner,
                                       run_command)
 
@@ -66,7 +66,9 @@ class Grid:
     """What the analysis computes, and how finely."""
     phases: int = 20                 # push phases over one step
     push_max_ns: float = 120.0       # the push scan's top
-    push_step_ns: float = 10.0       # the push scan's step
+    push_step_ns: float = 10.0       # the push scan's step above push_fine_max_ns ...
+    push_fine_max_ns: float = 10.0   # ... and up to it
+    push_fine_step_ns: float = 1.0
     resolution_ns: float = 0.5       # bisection of the push limit, N*s
     torso_max: float = 3.0           # the torso scan's top (scale)
     torso_min: float = 0.1           # ... and bottom
@@ -82,8 +84,9 @@ class Grid:
     parts: tuple = PARTS             # which of PARTS to compute
 
     def push_range(self):
-        return protocol.SearchRange(lo=0.0, hi=self.push_max_ns, step=self.push_step_ns,
-                                    tolerance=self.resolution_ns)
+        return TwoStepRange(lo=0.0, hi=self.push_max_ns, step=self.push_step_ns,
+                            tolerance=self.resolution_ns, fine_hi=self.push_fine_max_ns,
+                            fine_step=self.push_fine_step_ns)
 
     def torso_ranges(self):
         """(lower, upper): searches of v >= 0 for scale 1 - v and 1 + v, each
@@ -445,8 +448,8 @@ def draw_push_map(doc, path):
     ax.set_xlim(0, 1)
     ax.set_ylim(0, top * 1.05)
     ax.set_title(f"Push map (pinned foot, {doc['grid']['duration_s']:g} s runs; "
-                 f"resolution {doc['grid']['resolution_ns']:g} N·s; open: >= {top:g})",
-                 fontsize=9)
+                 f"{doc['grid']['phases']} phases; resolution {doc['grid']['resolution_ns']:g} "
+                 f"N·s; open: >= {top:g})", fontsize=9)
     if drawn:
         ax.legend(fontsize=7, ncol=2, loc="upper left")
     fig.tight_layout()
