@@ -51,7 +51,7 @@ DIRECTIONS = {"forward": 1.0, "backward": -1.0}
 # A walking start: no fall in the run and at least this many impacts.
 BASIN_WALK_STEPS = 3
 FIXED_POINT_TOLERANCE = 1e-9
-FIXED_POINT_MAX_ITERATIONS = 30
+FIXED_POINT_MAX_ITERATIONS = 60
 # One stride's run lasts this many of E0's step periods (it ends after the
 # first impact is recorded).
 STRIDE_RUN_PERIODS = 1.5
@@ -381,11 +381,18 @@ def summarize(entry):
     return row
 
 
+def file_sha256(path):
+    import hashlib
+    with open(path, "rb") as f:
+        return hashlib.sha256(f.read()).hexdigest()
+
+
 def document(results, runs, grid, settings, simulate, gait, source, backend_info, elapsed_s):
     """The JSON document (docs/conventions.md §8)."""
     return {
         "generated_by": "tools/experiments/robustness.py",
-        "simulate": simulate, "source_version": source, "gait": gait,
+        "simulate": simulate, "simulate_sha256": file_sha256(simulate),
+        "source_version": source, "gait": gait,
         "grid": dataclasses.asdict(grid),
         "push_range": dataclasses.asdict(grid.push_range()),
         "torso_ranges": dict(zip(("lower", "upper"),
