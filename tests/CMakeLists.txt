@@ -58,4 +58,6 @@ set_tests_properties(report_test PROPERTIES TIMEOUT 60)
 add_test(NAME cluster_test
   COMMAND /usr/bin/python3 -W ignore ${CMAKE_CURRENT_SOURCE_DIR}/cluster_test.py
           --simulate=$<TARGET_FILE:simulate>)
-set_tests_properties(cluster_test PROPERTIES TIMEOUT 120)
+# Its own bounds: 30 s for the cluster to come up, 120 s for a map after the
+# kill; the whole under the sanitizers (a slower simulate) within 300 s.
+set_tests_properties(cluster_test PROPERTIES TIMEOUT 300)

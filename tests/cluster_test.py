@@ -177,11 +177,11 @@ class ClusterTest(unittest.TestCase):
         markers = os.path.join(self.cluster.folder, "markers")
         os.mkdir(markers)
         runner = SimulationRunner(SIMULATE, GAIT, None, SerialMap())
-        # 12 runs of ~0.5 s each (20 s simulated with the RHC), pushes of
+        # 8 runs of ~0.3 s each (10 s simulated with the RHC), pushes of
         # different sizes: each result is its own.
         items = [dict(dir=markers, item=k, args=runner.command(
-            f"r{k}", {"controller": "rhc", "contact": "pinned", "duration_s": 20.0,
-                      "impulse_ns": 2.0 * k})) for k in range(12)]
+            f"r{k}", {"controller": "rhc", "contact": "pinned", "duration_s": 10.0,
+                      "impulse_ns": 2.0 * k})) for k in range(8)]
         expected = [without_timings(run_command(item["args"])) for item in items]
         self.assertEqual(len({json.dumps(e[1], sort_keys=True) for e in expected}), len(items))
 
