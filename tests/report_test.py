@@ -389,6 +389,8 @@ class MakeReportTest(unittest.TestCase):
         self.assertIn("| 2 of 4 |", report)
         self.assertIn("| `rhc-paper` | falls undisturbed (hip_too_low at 1.870 s) |", report)
         self.assertIn("123 simulations", report)
+        self.assertIn("Survival above a fall", report)
+        self.assertIn("`rhc` (backward 0.00).", report)
 
     def test_missing_robustness(self):
         self.write_inputs()

@@ -103,6 +103,16 @@ def robustness_section(doc, manifest):
         table(["setting", "push, min over phases: forward (N·s)", "backward (N·s)",
                "torso scale range", "largest |λ|", "basin starts that walk"], rows), "",
     ]
+    islands = []
+    for label, entry in doc["results"].mapping().items():
+        phases = [f"{d.string()} {p.num():.2f}" for d, p in
+                  (pair.items() for pair in entry["summary"]["non_monotonic_phases"].items())]
+        if phases:
+            islands.append(f"`{label}` ({', '.join(phases)})")
+    if islands:
+        lines += ["Survival above a fall (the scan survives again above the first fall; the "
+                  "limit is the boundary below it, the JSON has the largest value survived): "
+                  + "; ".join(islands) + ".", ""]
     if figure:
         lines += [f"Figure: `figures/{FIGURE_FILE}` (limit vs phase, forward solid, backward "
                   "dashed; the paper's 40 and 17 N·s marked).", ""]
