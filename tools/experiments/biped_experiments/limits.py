@@ -6,9 +6,19 @@ bisection, with survival above a fall (non-monotonic) noted.
 
 survives(value) -> (bool, brief) runs one simulation; parallel_map(function,
 items) runs a scan's values (and the bisections) at once, e.g.
-runner.thread_map.  Used by experiments.py's limits and by pd_study.py.
+runner.thread_map.  Used by experiments.py's limits, by pd_study.py and by
+the robustness analysis (biped_experiments/robustness.py), which runs a whole
+search as one task on a worker (search_task) and searches the push over the
+phases of one step (step_push_times) and in both directions (a search's
+`origin` and `sign`: the simulated value is origin + sign * v for the
+searched v >= 0).
 """
 import dataclasses
+import math
+
+# Names, not the module (runner.py says why).
+from biped_experiments.protocol import SearchRange
+from biped_experiments.runner import ExperimentError, SerialMap, SimulationRunner
 
 # What a search keeps of each scan and bisection run (a simulate summary's
 # fields).
@@ -77,3 +87,74 @@ def find_limit(survives, search, parallel_map):
     else:
         result["largest_survived"] = limit
     return result
+
+
+@dataclasses.dataclass(frozen=True)
+class TwoStepRange:
+    """A search whose scan is fine near lo and coarse above: lo, lo +
+    fine_step, ..., fine_hi, then fine_hi + step, ... up to hi (and hi), then
+    bisection to tolerance like protocol.SearchRange.  A controller whose
+    limit is a few N*s and falls between two coarse values (the PD's pushes)
+    needs the fine part; one that survives tens (the RHC's) the coarse part."""
+    lo: float
+    hi: float
+    step: float
+    tolerance: float
+    fine_hi: float
+    fine_step: float
+
+    def grid(self):
+        fine = int(math.floor((self.fine_hi - self.lo) / self.fine_step + 1e-9))
+        coarse = int(math.floor((self.hi - self.fine_hi) / self.step + 1e-9))
+        values = [self.lo + k * self.fine_step for k in range(fine + 1)]
+        values += [self.fine_hi + k * self.step for k in range(1, coarse + 1)]
+        return sorted({round(v, 10) for v in values + [self.fine_hi, self.hi]})
+
+
+def search_range(fields):
+    """The search of a task's plain "range": a TwoStepRange when it has a fine
+    part, else a protocol.SearchRange."""
+    return TwoStepRange(**fields) if "fine_step" in fields else SearchRange(**fields)
+
+
+def serial_map(function, items):
+    return SerialMap().map(function, items)
+
+
+def step_push_times(impact_times, phases, step=1):
+    """The push start times at phases k / phases (k = 0 ... phases - 1) of the
+    step from impact `step` to impact `step + 1` (0-based: step 1 is the
+    step that starts at the second impact), or None when the run has too few
+    impacts."""
+    if len(impact_times) < step + 2:
+        return None
+    start, end = impact_times[step], impact_times[step + 1]
+    return [start + (end - start) * k / phases for k in range(phases)]
+
+
+def search_task(spec):
+    """One find_limit as one task (a worker's batch of runs, one after the
+    other).  spec: plain data, {"simulate", "gait", "flags" (every simulate
+    flag of the runs but the searched one), "quantity" (the searched flag),
+    "origin", "sign" (the flag's value is origin + sign * v), "range"
+    (protocol.SearchRange's or TwoStepRange's fields)}.  Returns find_limit's result (values v,
+    not flag values) with "runs" (simulations made), or {"error": message}."""
+    try:
+        runner = SimulationRunner(spec["simulate"], spec["gait"], None, SerialMap(),
+                                  base_flags={})
+        quantity, origin, sign = spec["quantity"], spec["origin"], spec["sign"]
+
+        def survives(value):
+            flag_value = round(origin + sign * value, 12)
+            summary = runner.run(f"{quantity}={flag_value:g}",
+                                 dict(spec["flags"], **{quantity: flag_value}))
+            return not summary["fell"], {k: summary.get(k) for k in BRIEF_FIELDS}
+
+        result = find_limit(survives, search_range(spec["range"]), serial_map)
+        # The range as given (a dataclass that travelled by value has lost
+        # its fields for dataclasses.asdict).
+        result["range"] = dict(spec["range"])
+        result["runs"] = runner.count
+        return result
+    except ExperimentError as e:
+        return {"error": str(e)}
