@@ -3,6 +3,7 @@
 #include <utility>
 
 #include "glog/logging.h"
+#include "hessian_jet.h"
 #include "residuals/box_constraint.h"
 #include "residuals/discretization.h"
 #include "residuals/dynamics_constraint.h"
@@ -28,9 +29,20 @@ ConstraintBlock MakeBlock(ConstraintFamily family, int node, const C& functor,
   block.lower.assign(functor.lower().begin(), functor.lower().end());
   block.upper.assign(functor.upper().begin(), functor.upper().end());
   block.values.reset(CreateAutoDiff(new C(functor)));
+  block.second_order = MakeSecondOrder(functor);
   block.penalized = [functor](const Penalty* penalty) {
     return Penalized<C>::Create(functor, penalty);
   };
+  return block;
+}
+
+// A cost block of functor F at the given variables.
+template <typename F>
+CostBlock MakeCost(const F& functor, std::vector<GaitVariable> variables) {
+  CostBlock block;
+  block.variables = std::move(variables);
+  block.cost.reset(CreateAutoDiff(new F(functor)));
+  block.second_order = MakeSecondOrder(functor);
   return block;
 }
 
@@ -40,14 +52,11 @@ void MakeCosts(const BipedModel& model, const GaitProblemOptions& o, GaitTranscr
   const int n = o.num_intervals;
   for (int j = 0; j < n; ++j) {
     const NodeWeight w(j, n, o.epsilon, NodeWeight::Horizon::kInfinite);
-    t->costs.push_back({{UVar(j), TVar()},
-                        std::shared_ptr<ceres::CostFunction>(TorqueCost::Create(w, o.wu))});
-    t->costs.push_back(
-        {{QVar(j - 1), QVar(j), QVar(j + 1), TVar()},
-         std::shared_ptr<ceres::CostFunction>(SpeedCost::Create(&model, n, w, o.wv, o.vd_mps))});
-    t->costs.push_back(
-        {{QVar(j - 1), QVar(j), QVar(j + 1), TVar()},
-         std::shared_ptr<ceres::CostFunction>(FrictionCost::Create(&model, n, w, o.wr))});
+    t->costs.push_back(MakeCost(TorqueCost(w, o.wu), {UVar(j), TVar()}));
+    t->costs.push_back(MakeCost(SpeedCost(&model, n, w, o.wv, o.vd_mps),
+                                {QVar(j - 1), QVar(j), QVar(j + 1), TVar()}));
+    t->costs.push_back(MakeCost(FrictionCost(&model, n, w, o.wr),
+                                {QVar(j - 1), QVar(j), QVar(j + 1), TVar()}));
   }
 }
 

@@ -24,6 +24,8 @@
 
 namespace biped {
 
+class SecondOrderFunction;  // hessian_jet.h
+
 // One decision variable block: q(node), u(node) or T.
 struct GaitVariable {
   enum class Kind { kJointAngles, kTorques, kDuration };
@@ -39,6 +41,9 @@ inline GaitVariable TVar() { return {GaitVariable::Kind::kDuration, 0}; }
 struct CostBlock {
   std::vector<GaitVariable> variables;  // in the functor's parameter order
   std::shared_ptr<ceres::CostFunction> cost;
+  // r and its exact first and second derivatives (hessian_jet.h), for a
+  // solver that takes the Hessian of the Lagrangian (IPOPT); may be null.
+  std::shared_ptr<const SecondOrderFunction> second_order;
 };
 
 // One constraint functor at some nodes (residuals/constraint.h).
@@ -49,6 +54,8 @@ struct ConstraintBlock {
   std::vector<GaitVariable> variables;  // in the functor's parameter order
   std::vector<double> lower, upper;     // the bounds of its values
   std::shared_ptr<ceres::CostFunction> values;  // v(x) and its Jacobian
+  // v(x) and its exact first and second derivatives (hessian_jet.h).
+  std::shared_ptr<const SecondOrderFunction> second_order;
   // The residual block Ceres minimizes in its place: Penalized<C>.
   std::function<ceres::CostFunction*(const Penalty*)> penalized;
   // The values are the variable itself (the q box): IPOPT takes the block as

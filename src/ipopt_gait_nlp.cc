@@ -15,6 +15,7 @@
 #include "IpTNLP.hpp"
 #include "gait_transcription.h"
 #include "glog/logging.h"
+#include "hessian_jet.h"
 
 namespace biped {
 namespace {
@@ -229,6 +230,18 @@ class GaitNlp : public Ipopt::TNLP {
 
   double Objective(const double* x) const;
   void Constraints(const double* x, double* g) const;
+  // grad f (n entries) and IPOPT's Jacobian values.
+  void ObjectiveGradient(const double* x, double* grad_f) const;
+  void ConstraintJacobian(const double* x, double* values) const;
+  // IPOPT's Hessian values (the lower triangle of hessian_rows(),
+  // hessian_cols()) of obj_factor f + lambda^T g by the NLP's option.
+  void LagrangianHessian(const double* x, double obj_factor, const double* lambda,
+                         double* values) const;
+  const std::vector<int>& jacobian_rows() const { return jacobian_rows_; }
+  const std::vector<int>& jacobian_cols() const { return jacobian_cols_; }
+  const std::vector<int>& hessian_rows() const { return hessian_rows_; }
+  const std::vector<int>& hessian_cols() const { return hessian_cols_; }
+  bool fixed(int k) const { return x_lower_[k] == x_upper_[k]; }
   // The most any row of `family` violates its bounds at g, unscaled.
   double FamilyViolation(const std::vector<double>& g, int family) const;
 
@@ -245,7 +258,21 @@ class GaitNlp : public Ipopt::TNLP {
     std::vector<bool> vary;         // columns the Hessian differentiates along
     std::vector<int> jacobian_index;  // [r * k + a] -> entry of IPOPT's Jacobian
     std::vector<int> hessian_index;   // [a * k + c] -> entry (lower triangle) or -1
+    // Exact second derivatives (hessian_jet.h), null if the block has none
+    // or differentiates along more columns than it can: then differenced.
+    std::shared_ptr<const SecondOrderFunction> second_order;
+    int first_value = 0;  // the rows are the function's values from this one on
+    std::vector<int> active;  // the local columns that vary
+    // [PackedIndex(a, b)] over `active` -> entry of IPOPT's Hessian, and the
+    // factor of the local entry there (2 when a != b read the same column).
+    std::vector<int> packed_index;
+    std::vector<double> packed_factor;
   };
+  // Adds the Hessian of sum_r w_r rows_r (of the objective term's sum of
+  // squares with w_0) at x into IPOPT's values.
+  void AddHessian(const Entry& e, const double* x, const double* weights, double* values) const;
+  void AddExactHessian(const Entry& e, const std::vector<double>& local, const double* weights,
+                       double* values) const;
 
   int QIndex(int j) const { return kNumJoints * (j + 1); }  // j = -1..N
   int UIndex(int j) const { return kNumJoints * (num_intervals_ + 2 + j); }
@@ -299,6 +326,7 @@ GaitNlp::GaitNlp(const BipedModel& model, const GaitProblem& problem, IpoptHessi
   for (const CostBlock& cost : transcription.costs) {
     Entry e;
     e.block = std::make_unique<SumOfSquaresBlock>(cost.cost, Columns(cost.variables));
+    e.second_order = cost.second_order;
     cost_.push_back(std::move(e));
   }
   // Constraints: one row per value with the block's bounds, scaled by the
@@ -324,6 +352,8 @@ GaitNlp::GaitNlp(const BipedModel& model, const GaitProblem& problem, IpoptHessi
     const int first = c.leading_constant_values;
     AddConstraint(std::move(block), c.family, c.lower.data() + first, c.upper.data() + first,
                   FamilyTolerance(o, c.family));
+    constraints_.back().second_order = c.second_order;
+    constraints_.back().first_value = first;
   }
   BuildStructure();
 }
@@ -380,6 +410,20 @@ void GaitNlp::BuildStructure() {
     for (int a = 0; a < k; ++a) {
       for (int c = 0; c < k; ++c) {
         e->hessian_index.push_back(cols[a] >= cols[c] ? index(&hessian, cols[a], cols[c]) : -1);
+      }
+    }
+    for (int a = 0; a < k; ++a) {
+      if (e->vary[a]) e->active.push_back(a);
+    }
+    if (e->second_order != nullptr &&
+        static_cast<int>(e->active.size()) > e->second_order->max_active()) {
+      e->second_order = nullptr;
+    }
+    for (size_t a = 0; a < e->active.size(); ++a) {
+      for (size_t b = 0; b <= a; ++b) {
+        const int ca = cols[e->active[a]], cb = cols[e->active[b]];
+        e->packed_index.push_back(index(&hessian, std::max(ca, cb), std::min(ca, cb)));
+        e->packed_factor.push_back(a != b && ca == cb ? 2.0 : 1.0);
       }
     }
   };
@@ -493,15 +537,19 @@ bool GaitNlp::eval_f(Index, const Number* x, bool, Number& obj_value) {
   return std::isfinite(obj_value);
 }
 
-bool GaitNlp::eval_grad_f(Index n, const Number* x, bool, Number* grad_f) {
-  const auto start = Clock::now();
-  std::fill(grad_f, grad_f + n, 0.0);
+void GaitNlp::ObjectiveGradient(const double* x, double* grad_f) const {
+  std::fill(grad_f, grad_f + num_variables(), 0.0);
   const double one = 1.0;
   for (const Entry& e : cost_) {
     std::vector<double> gradient(e.block->num_columns());
     e.block->WeightedGradient(Gather(e, x).data(), &one, gradient.data());
     for (int a = 0; a < e.block->num_columns(); ++a) grad_f[e.block->columns()[a]] += gradient[a];
   }
+}
+
+bool GaitNlp::eval_grad_f(Index, const Number* x, bool, Number* grad_f) {
+  const auto start = Clock::now();
+  ObjectiveGradient(x, grad_f);
   evaluation_time_s_ += SecondsSince(start);
   return true;
 }
@@ -522,7 +570,13 @@ bool GaitNlp::eval_jac_g(Index, const Number* x, bool, Index, Index nele_jac, In
     return true;
   }
   const auto start = Clock::now();
-  std::fill(values, values + nele_jac, 0.0);
+  ConstraintJacobian(x, values);
+  evaluation_time_s_ += SecondsSince(start);
+  return true;
+}
+
+void GaitNlp::ConstraintJacobian(const double* x, double* values) const {
+  std::fill(values, values + jacobian_rows_.size(), 0.0);
   for (const Entry& e : constraints_) {
     const int rows = e.block->num_rows();
     const int k = e.block->num_columns();
@@ -530,32 +584,58 @@ bool GaitNlp::eval_jac_g(Index, const Number* x, bool, Index, Index nele_jac, In
     e.block->Jacobian(Gather(e, x).data(), y.data(), jacobian.data());
     for (int i = 0; i < rows * k; ++i) values[e.jacobian_index[i]] += e.scale * jacobian[i];
   }
-  evaluation_time_s_ += SecondsSince(start);
-  return true;
 }
 
-bool GaitNlp::eval_h(Index, const Number* x, bool, Number obj_factor, Index,
-                     const Number* lambda, bool, Index nele_hess, Index* iRow, Index* jCol,
-                     Number* values) {
-  CHECK(hessian_ == IpoptHessian::kDifferencedJets) << "IPOPT asked L-BFGS for a Hessian";
-  CHECK_EQ(nele_hess, static_cast<Index>(hessian_rows_.size()));
-  if (values == nullptr) {
-    std::copy(hessian_rows_.begin(), hessian_rows_.end(), iRow);
-    std::copy(hessian_cols_.begin(), hessian_cols_.end(), jCol);
-    return true;
-  }
-  const auto start = Clock::now();
-  std::fill(values, values + nele_hess, 0.0);
-  auto add = [&](const Entry& e, const double* weights) {
-    const int k = e.block->num_columns();
-    std::vector<double> hessian(k * k);
-    e.block->WeightedHessian(Gather(e, x).data(), weights, e.vary, hessian.data());
-    for (int i = 0; i < k * k; ++i) {
-      if (e.hessian_index[i] >= 0) values[e.hessian_index[i]] += hessian[i];
+void GaitNlp::AddExactHessian(const Entry& e, const std::vector<double>& local,
+                              const double* weights, double* values) const {
+  const SecondOrderFunction& f = *e.second_order;
+  const int n = static_cast<int>(e.active.size());
+  const int m = PackedSize(n);
+  const int num_values = f.num_values();
+  std::vector<double> y(num_values), gradients(num_values * n), hessians(num_values * m);
+  f.Evaluate(local.data(), e.active, y.data(), gradients.data(), hessians.data());
+  std::vector<double> sum(m, 0.0);
+  if (e.family < 0) {
+    // w_0 sum_v y_v^2: 2 w_0 sum_v (grad y_v grad y_v^T + y_v hess y_v).
+    const double w = 2.0 * weights[0];
+    for (int v = 0; v < num_values; ++v) {
+      const double* g = gradients.data() + v * n;
+      const double* h = hessians.data() + v * m;
+      int k = 0;
+      for (int a = 0; a < n; ++a) {
+        for (int b = 0; b <= a; ++b, ++k) sum[k] += w * (g[a] * g[b] + y[v] * h[k]);
+      }
     }
-  };
+  } else {
+    for (int r = 0; r < e.block->num_rows(); ++r) {
+      if (weights[r] == 0.0) continue;
+      const double* h = hessians.data() + (e.first_value + r) * m;
+      for (int k = 0; k < m; ++k) sum[k] += weights[r] * h[k];
+    }
+  }
+  for (int k = 0; k < m; ++k) values[e.packed_index[k]] += e.packed_factor[k] * sum[k];
+}
+
+void GaitNlp::AddHessian(const Entry& e, const double* x, const double* weights,
+                         double* values) const {
+  const std::vector<double> local = Gather(e, x);
+  if (hessian_ == IpoptHessian::kExact && e.second_order != nullptr) {
+    AddExactHessian(e, local, weights, values);
+    return;
+  }
+  const int k = e.block->num_columns();
+  std::vector<double> hessian(k * k);
+  e.block->WeightedHessian(local.data(), weights, e.vary, hessian.data());
+  for (int i = 0; i < k * k; ++i) {
+    if (e.hessian_index[i] >= 0) values[e.hessian_index[i]] += hessian[i];
+  }
+}
+
+void GaitNlp::LagrangianHessian(const double* x, double obj_factor, const double* lambda,
+                                double* values) const {
+  std::fill(values, values + hessian_rows_.size(), 0.0);
   if (obj_factor != 0.0) {
-    for (const Entry& e : cost_) add(e, &obj_factor);
+    for (const Entry& e : cost_) AddHessian(e, x, &obj_factor, values);
   }
   for (const Entry& e : constraints_) {
     std::vector<double> weights(lambda + e.first_row, lambda + e.first_row + e.block->num_rows());
@@ -564,8 +644,22 @@ bool GaitNlp::eval_h(Index, const Number* x, bool, Number obj_factor, Index,
       w *= e.scale;
       any |= w != 0.0;
     }
-    if (any) add(e, weights.data());
+    if (any) AddHessian(e, x, weights.data(), values);
   }
+}
+
+bool GaitNlp::eval_h(Index, const Number* x, bool, Number obj_factor, Index,
+                     const Number* lambda, bool, Index nele_hess, Index* iRow, Index* jCol,
+                     Number* values) {
+  CHECK(hessian_ != IpoptHessian::kLimitedMemory) << "IPOPT asked L-BFGS for a Hessian";
+  CHECK_EQ(nele_hess, static_cast<Index>(hessian_rows_.size()));
+  if (values == nullptr) {
+    std::copy(hessian_rows_.begin(), hessian_rows_.end(), iRow);
+    std::copy(hessian_cols_.begin(), hessian_cols_.end(), jCol);
+    return true;
+  }
+  const auto start = Clock::now();
+  LagrangianHessian(x, obj_factor, lambda, values);
   const double seconds = SecondsSince(start);
   evaluation_time_s_ += seconds;
   hessian_time_s_ += seconds;
@@ -606,7 +700,11 @@ const char* StatusName(Ipopt::ApplicationReturnStatus status) {
 void SetIpoptOptions(const IpoptGaitSettings& s, double constraint_violation_tolerance,
                      Ipopt::OptionsList* o) {
   o->SetStringValue("sb", "yes");  // no banner
-  o->SetIntegerValue("print_level", s.print_level);
+  // IPOPT prints its timing statistics at its J_SUMMARY level (3) and above.
+  constexpr int kSummaryLevel = 3;
+  o->SetIntegerValue("print_level", s.print_timing_statistics
+                                        ? std::max(s.print_level, kSummaryLevel)
+                                        : s.print_level);
   o->SetStringValue("linear_solver", "mumps");  // the only one Debian's IPOPT has
   o->SetStringValue("mu_strategy", s.mu_strategy);
   o->SetNumericValue("tol", s.tol);
@@ -623,6 +721,7 @@ void SetIpoptOptions(const IpoptGaitSettings& s, double constraint_violation_tol
     o->SetStringValue("hessian_approximation", "exact");
   }
   o->SetStringValue("derivative_test", s.derivative_test);
+  o->SetStringValue("print_timing_statistics", s.print_timing_statistics ? "yes" : "no");
 }
 
 }  // namespace
@@ -666,6 +765,59 @@ GaitNlpEvaluation EvaluateGaitNlp(const BipedModel& model, const GaitProblem& pr
   e.joint_rate_radps = nlp.FamilyViolation(g, kJointRate);
   e.foot_height_m = nlp.FamilyViolation(g, kFootHeight);
   return e;
+}
+
+struct GaitNlpDerivatives::Nlps {
+  Ipopt::SmartPtr<GaitNlp> exact, differenced;
+};
+
+GaitNlpDerivatives::GaitNlpDerivatives(const BipedModel& model, const GaitProblem& problem)
+    : nlps_(new Nlps{new GaitNlp(model, problem, IpoptHessian::kExact),
+                     new GaitNlp(model, problem, IpoptHessian::kDifferencedJets)}) {}
+
+GaitNlpDerivatives::~GaitNlpDerivatives() = default;
+
+int GaitNlpDerivatives::num_variables() const { return nlps_->exact->num_variables(); }
+int GaitNlpDerivatives::num_constraints() const { return nlps_->exact->num_constraints(); }
+const std::vector<double>& GaitNlpDerivatives::start() const { return nlps_->exact->start(); }
+bool GaitNlpDerivatives::fixed(int k) const { return nlps_->exact->fixed(k); }
+
+std::vector<double> GaitNlpDerivatives::LagrangianGradient(const std::vector<double>& x,
+                                                           double obj_factor,
+                                                           const std::vector<double>& lambda) const {
+  const GaitNlp& nlp = *nlps_->exact;
+  CHECK_EQ(static_cast<int>(x.size()), nlp.num_variables());
+  CHECK_EQ(static_cast<int>(lambda.size()), nlp.num_constraints());
+  std::vector<double> gradient(x.size());
+  nlp.ObjectiveGradient(x.data(), gradient.data());
+  for (double& g : gradient) g *= obj_factor;
+  std::vector<double> jacobian(nlp.jacobian_rows().size());
+  nlp.ConstraintJacobian(x.data(), jacobian.data());
+  for (size_t i = 0; i < jacobian.size(); ++i) {
+    gradient[nlp.jacobian_cols()[i]] += lambda[nlp.jacobian_rows()[i]] * jacobian[i];
+  }
+  return gradient;
+}
+
+std::vector<double> GaitNlpDerivatives::LagrangianHessian(IpoptHessian hessian,
+                                                          const std::vector<double>& x,
+                                                          double obj_factor,
+                                                          const std::vector<double>& lambda) const {
+  CHECK(hessian != IpoptHessian::kLimitedMemory);
+  const GaitNlp& nlp = hessian == IpoptHessian::kExact ? *nlps_->exact : *nlps_->differenced;
+  CHECK_EQ(static_cast<int>(x.size()), nlp.num_variables());
+  CHECK_EQ(static_cast<int>(lambda.size()), nlp.num_constraints());
+  std::vector<double> values(nlp.hessian_rows().size());
+  nlp.LagrangianHessian(x.data(), obj_factor, lambda.data(), values.data());
+  const int n = nlp.num_variables();
+  std::vector<double> dense(static_cast<size_t>(n) * n, 0.0);
+  for (size_t i = 0; i < values.size(); ++i) {
+    const int r = nlp.hessian_rows()[i], c = nlp.hessian_cols()[i];
+    if (nlp.fixed(r) || nlp.fixed(c)) continue;
+    dense[static_cast<size_t>(r) * n + c] = values[i];
+    dense[static_cast<size_t>(c) * n + r] = values[i];
+  }
+  return dense;
 }
 
 }  // namespace biped

@@ -23,7 +23,9 @@
 #ifndef BIPED_IPOPT_GAIT_NLP_H_
 #define BIPED_IPOPT_GAIT_NLP_H_
 
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "biped/gait_problem.h"
 #include "biped/model.h"
@@ -31,11 +33,15 @@
 namespace biped {
 
 enum class IpoptHessian {
+  // The Lagrangian's exact Hessian: each block's second derivatives by
+  // second-order forward-mode autodiff of its functor (src/hessian_jet.h),
+  // sigma grad^2 f + sum_i lambda_i grad^2 c_i assembled into IPOPT's lower
+  // triangle; a cost term r^T r contributes 2 (J^T J + sum_k r_k grad^2 r_k).
+  // A block without second-order functor (or with more varying columns than
+  // the jet holds) falls back to kDifferencedJets.
+  kExact,
   // The Lagrangian's Hessian by forward differences of the exact (Jet)
-  // gradients of each block, ~1e-8 relative error.  Not exact second
-  // derivatives: Ceres 2.1's Jet cannot be nested (its Jet-scalar operators
-  // do not deduce for Jet<Jet<double, N>, M> with double constants, which the
-  // model's templated code is full of).
+  // gradients of each block, ~1e-8 relative error.
   kDifferencedJets,
   kLimitedMemory,  // IPOPT's L-BFGS (hessian_approximation limited-memory)
 };
@@ -43,7 +49,7 @@ enum class IpoptHessian {
 // What IPOPT is given.  The defaults are IPOPT's own except where a comment
 // says why.
 struct IpoptGaitSettings {
-  IpoptHessian hessian = IpoptHessian::kDifferencedJets;
+  IpoptHessian hessian = IpoptHessian::kExact;
   int lbfgs_memory = 6;       // limited_memory_max_history (IPOPT's default)
   // mu_strategy: "adaptive" (Nocedal-Waechter-Waltz) or IPOPT's default
   // "monotone" (Fiacco-McCormick).
@@ -60,6 +66,10 @@ struct IpoptGaitSettings {
   double bound_relax_factor = 0.0;
   // IPOPT's derivative checker: "none", "first-order", "second-order".
   std::string derivative_test = "none";
+  // IPOPT's print_timing_statistics: its own breakdown of the solve's time
+  // (function evaluations, the linear solver, ...) on stdout at the end;
+  // raises print_level to 3 (IPOPT's summary) if below.
+  bool print_timing_statistics = false;
 };
 
 struct IpoptGaitResult {
@@ -93,6 +103,36 @@ struct GaitNlpEvaluation {
   double foot_height_m = 0.0;    // max(0, h_min(j) - p2v(j))
 };
 GaitNlpEvaluation EvaluateGaitNlp(const BipedModel& model, const GaitProblem& problem);
+
+// The NLP's derivatives at any x, as IPOPT is given them (its scaled rows),
+// for checking them against each other and against differences (tests).
+// x is IPOPT's variable vector (ipopt_gait_nlp.h's order); the Lagrangian is
+// L = obj_factor J1 + lambda^T g(x).
+class GaitNlpDerivatives {
+ public:
+  GaitNlpDerivatives(const BipedModel& model, const GaitProblem& problem);
+  ~GaitNlpDerivatives();
+
+  int num_variables() const;
+  int num_constraints() const;
+  // x of the problem's variables (the NLP's start).
+  const std::vector<double>& start() const;
+  // q(0), q(N) and single-valued torques: IPOPT takes them out as parameters.
+  bool fixed(int k) const;
+  // grad_x L, n entries.
+  std::vector<double> LagrangianGradient(const std::vector<double>& x, double obj_factor,
+                                         const std::vector<double>& lambda) const;
+  // grad_x^2 L by `hessian` (not kLimitedMemory), dense n x n row-major,
+  // both triangles; the rows and columns of fixed variables are zero (IPOPT
+  // never reads them).
+  std::vector<double> LagrangianHessian(IpoptHessian hessian, const std::vector<double>& x,
+                                        double obj_factor,
+                                        const std::vector<double>& lambda) const;
+
+ private:
+  struct Nlps;
+  std::unique_ptr<Nlps> nlps_;
+};
 
 }  // namespace biped
 

@@ -5,6 +5,8 @@
 //
 //   build/tools/bench_ipopt --repetitions=5
 //   build/tools/bench_ipopt --ceres=sparse_schur/eigen_sparse --ipopt_hessians=lbfgs
+//   build/tools/bench_ipopt --quick     # GaitProblem's default Ceres path and
+//                                       # IPOPT with exact Hessians only
 //
 // Every repetition is a cold start: a fresh GaitProblem (its plain
 // interpolation is both solvers' guess), then the solve.  The table gives the
@@ -16,6 +18,7 @@
 // IPOPT is started from Ceres' solution: if it stays at the same J1, Ceres'
 // point is a local minimum to IPOPT's tolerance too.
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -38,9 +41,16 @@ DEFINE_string(ceres, "all",
               "sparse_normal_cholesky/<library>, dense_schur, dense_qr, "
               "dense_normal_cholesky, iterative_schur/jacobi, iterative_schur/schur_jacobi), "
               "'all' for every one this Ceres has, or 'none'");
-DEFINE_string(ipopt_hessians, "differenced_jets,lbfgs",
-              "IPOPT rows, comma-separated: differenced_jets (the Lagrangian's Hessian by "
-              "forward differences of the Jet gradients), lbfgs (limited-memory)");
+DEFINE_string(ipopt_hessians, "exact,differenced_jets,lbfgs",
+              "IPOPT rows, comma-separated: exact (the Lagrangian's exact Hessian by "
+              "second-order autodiff), differenced_jets (by forward differences of the Jet "
+              "gradients), lbfgs (limited-memory)");
+DEFINE_bool(quick, false,
+            "only GaitProblem's default Ceres path and IPOPT with exact Hessians (overrides "
+            "--ceres and --ipopt_hessians, no --check_minima), then their medians, iterations, "
+            "J1 and the time ratio on one line each");
+DEFINE_bool(ipopt_timing_statistics, false,
+            "IPOPT's own print_timing_statistics on the first cold start of each IPOPT row");
 DEFINE_int32(lbfgs_memory, 6, "IPOPT's limited_memory_max_history (>= 1)");
 DEFINE_string(ipopt_mu_strategy, "adaptive", "IPOPT's mu_strategy: adaptive, monotone");
 DEFINE_double(ipopt_tol, 1e-8, "IPOPT's tol, the overall scaled NLP error (> 0)");
@@ -154,7 +164,7 @@ std::vector<CeresSetting> AllCeresSettings() {
 struct Row {
   std::string solver;
   bool is_ipopt = false;
-  IpoptHessian hessian = IpoptHessian::kDifferencedJets;  // IPOPT rows
+  IpoptHessian hessian = IpoptHessian::kExact;  // IPOPT rows
   CeresSetting ceres;                                      // Ceres rows
   std::vector<double> wall_s, iterations, stages;
   // Where the time goes: IPOPT: our callbacks, of which the Hessian;
@@ -187,12 +197,13 @@ IpoptGaitSettings IpoptSettings(IpoptHessian hessian) {
 
 // One cold start: a fresh GaitProblem (the guess), then the solve, timed
 // together.
-void RunOnce(const BipedModel& model, bool derivative_test, Row* row) {
+void RunOnce(const BipedModel& model, bool derivative_test, bool timing_statistics, Row* row) {
   GaitProblemOptions options = ProblemOptions();
   const auto start = Clock::now();
   if (row->is_ipopt) {
     IpoptGaitSettings settings = IpoptSettings(row->hessian);
     if (derivative_test) settings.derivative_test = FLAGS_ipopt_derivative_test;
+    settings.print_timing_statistics = timing_statistics;
     GaitProblem problem(model, options);
     const IpoptGaitResult result = SolveGaitWithIpopt(model, settings, &problem);
     row->wall_s.push_back(SecondsSince(start));
@@ -206,9 +217,11 @@ void RunOnce(const BipedModel& model, bool derivative_test, Row* row) {
     row->solution = problem.Variables();
     return;
   }
-  options.linear_solver = row->ceres.linear_solver;
-  options.sparse_library = row->ceres.sparse_library;
-  options.preconditioner = row->ceres.preconditioner;
+  if (!row->ceres.name.empty()) {  // else GaitProblem's default
+    options.linear_solver = row->ceres.linear_solver;
+    options.sparse_library = row->ceres.sparse_library;
+    options.preconditioner = row->ceres.preconditioner;
+  }
   GaitProblem problem(model, options);
   const GaitSolveResult result = problem.Solve();
   row->wall_s.push_back(SecondsSince(start));
@@ -284,6 +297,40 @@ void PrintTable(const std::vector<Row>& rows) {
   for (const Row& r : rows) std::printf("  %s\n", Breakdown(r).c_str());
 }
 
+const char* HessianName(IpoptHessian hessian) {
+  switch (hessian) {
+    case IpoptHessian::kExact: return "exact Hessian";
+    case IpoptHessian::kDifferencedJets: return "Hessian by differenced Jets";
+    case IpoptHessian::kLimitedMemory: return "L-BFGS";
+  }
+  return "unknown";
+}
+
+std::string DefaultCeresName() {
+  const GaitProblemOptions o;
+  std::string name = ceres::LinearSolverTypeToString(o.linear_solver);
+  if (o.linear_solver == ceres::SPARSE_SCHUR ||
+      o.linear_solver == ceres::SPARSE_NORMAL_CHOLESKY) {
+    name += std::string("/") + ceres::SparseLinearAlgebraLibraryTypeToString(o.sparse_library);
+  }
+  std::transform(name.begin(), name.end(), name.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return "default (" + name + ")";
+}
+
+// --quick's summary: Ceres' default path against IPOPT with exact Hessians.
+void PrintQuickSummary(const Row& ceres, const Row& ipopt) {
+  const double ceres_s = tools::Median(ceres.wall_s), ipopt_s = tools::Median(ipopt.wall_s);
+  std::printf("\nquick: %s: median %.3f s, %s iterations, J1 %.10f, tolerances %s\n",
+              ceres.solver.c_str(), ceres_s, Iterations(ceres).c_str(), ceres.j1,
+              ceres.ok ? "met" : "NOT met");
+  std::printf("quick: %s: median %.3f s, %s iterations, J1 %.10f, tolerances %s\n",
+              ipopt.solver.c_str(), ipopt_s, Iterations(ipopt).c_str(), ipopt.j1,
+              ipopt.ok ? "met" : "NOT met");
+  std::printf("quick: |J1_Ceres - J1_IPOPT| / J1_IPOPT = %.1e; IPOPT / Ceres time = %.2f\n",
+              std::abs(ceres.j1 - ipopt.j1) / ipopt.j1, ipopt_s / ceres_s);
+}
+
 void ValidateFlags() {
   if (FLAGS_repetitions < 1) tools::FlagError("repetitions", "must be >= 1");
   if (FLAGS_N < 4 || FLAGS_N % 2 != 0) {
@@ -312,20 +359,25 @@ void ValidateFlags() {
 
 std::vector<std::pair<IpoptHessian, std::string>> IpoptRowsFromFlag() {
   std::vector<std::pair<IpoptHessian, std::string>> rows;
+  if (FLAGS_quick) return {{IpoptHessian::kExact, "exact Hessian"}};
   for (const std::string& name : SplitList(FLAGS_ipopt_hessians)) {
-    if (name == "differenced_jets") {
+    if (name == "exact") {
+      rows.emplace_back(IpoptHessian::kExact, "exact Hessian");
+    } else if (name == "differenced_jets") {
       rows.emplace_back(IpoptHessian::kDifferencedJets, "Hessian by differenced Jets");
     } else if (name == "lbfgs") {
       rows.emplace_back(IpoptHessian::kLimitedMemory,
                         "L-BFGS (memory " + std::to_string(FLAGS_lbfgs_memory) + ")");
     } else {
-      tools::FlagError("ipopt_hessians", "unknown '" + name + "' (differenced_jets, lbfgs)");
+      tools::FlagError("ipopt_hessians",
+                       "unknown '" + name + "' (exact, differenced_jets, lbfgs)");
     }
   }
   return rows;
 }
 
 std::vector<CeresSetting> CeresSettingsFromFlag() {
+  if (FLAGS_quick) return {CeresSetting()};  // no name: GaitProblem's default
   if (FLAGS_ceres == "all") return AllCeresSettings();
   std::vector<CeresSetting> settings;
   if (FLAGS_ceres == "none") return settings;
@@ -362,7 +414,7 @@ int Run() {
   }
   for (const CeresSetting& s : ceres_settings) {
     Row row;
-    row.solver = "Ceres, " + s.name;
+    row.solver = "Ceres, " + (s.name.empty() ? DefaultCeresName() : s.name);
     row.ceres = s;
     rows.push_back(row);
   }
@@ -370,16 +422,17 @@ int Run() {
   // the machine's other users then spreads over the rows instead of landing
   // on one.
   for (int r = 0; r < FLAGS_repetitions; ++r) {
-    for (size_t k = 0; k < rows.size(); ++k) RunOnce(model, r == 0 && k == 0, &rows[k]);
+    for (size_t k = 0; k < rows.size(); ++k) {
+      RunOnce(model, r == 0 && k == 0, r == 0 && FLAGS_ipopt_timing_statistics, &rows[k]);
+    }
   }
   PrintTable(rows);
+  if (FLAGS_quick) PrintQuickSummary(rows.back(), rows.front());
 
-  if (FLAGS_check_minima && !ceres_settings.empty()) {
+  if (FLAGS_check_minima && !FLAGS_quick && !ceres_settings.empty()) {
     const IpoptHessian hessian =
         ipopt_rows.empty() ? IpoptHessian::kDifferencedJets : ipopt_rows[0].first;
-    std::printf("\nIPOPT (%s) started from each Ceres solution:\n",
-                hessian == IpoptHessian::kDifferencedJets ? "Hessian by differenced Jets"
-                                                          : "L-BFGS");
+    std::printf("\nIPOPT (%s) started from each Ceres solution:\n", HessianName(hessian));
     for (const Row& row : rows) {
       if (row.is_ipopt) continue;
       GaitProblem problem(model, ProblemOptions());
