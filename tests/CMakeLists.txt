@@ -22,6 +22,7 @@ biped_add_test(model_test)
 biped_add_test(io_test)
 biped_add_test(gait_io_test)
 biped_add_test(residuals_test)
+biped_add_test(hessian_jet_test)
 biped_add_test(gait_problem_test)
 biped_add_test(committed_gait_test)
 biped_add_test(optimize_gait_test)
@@ -42,6 +43,11 @@ add_dependencies(inspect_model_test inspect_model)
 if(TARGET biped_ipopt)
   biped_add_test(ipopt_gait_nlp_test)
   target_link_libraries(ipopt_gait_nlp_test PRIVATE biped_ipopt)
+  # bench_ipopt --quick as a smoke test: both solvers meet every tolerance and
+  # agree on J1 to 1e-6 (its exit status); the timings are printed, never
+  # asserted.  About 1 s.
+  add_test(NAME bench_ipopt_quick COMMAND $<TARGET_FILE:bench_ipopt> --quick --repetitions=1)
+  set_tests_properties(bench_ipopt_quick PROPERTIES TIMEOUT 60)
 endif()
 
 # The reproduction report's scripts (tools/experiments/make_report.py on small inputs, the

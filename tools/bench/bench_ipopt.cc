@@ -72,6 +72,8 @@ using Clock = std::chrono::steady_clock;
 
 // Two J1 agree ("the same local minimum") within this relative difference.
 constexpr double kSameMinimumRelative = 1e-4;
+// --quick's J1 agreement of the two solvers (their tolerances allow ~1e-8).
+constexpr double kQuickSameJ1Relative = 1e-6;
 // Highest print_level IPOPT has.
 constexpr int kMaxIpoptPrintLevel = 12;
 
@@ -319,7 +321,8 @@ std::string DefaultCeresName() {
 }
 
 // --quick's summary: Ceres' default path against IPOPT with exact Hessians.
-void PrintQuickSummary(const Row& ceres, const Row& ipopt) {
+// True if their J1 agree to kQuickSameJ1Relative.
+bool PrintQuickSummary(const Row& ceres, const Row& ipopt) {
   const double ceres_s = tools::Median(ceres.wall_s), ipopt_s = tools::Median(ipopt.wall_s);
   std::printf("\nquick: %s: median %.3f s, %s iterations, J1 %.10f, tolerances %s\n",
               ceres.solver.c_str(), ceres_s, Iterations(ceres).c_str(), ceres.j1,
@@ -327,8 +330,12 @@ void PrintQuickSummary(const Row& ceres, const Row& ipopt) {
   std::printf("quick: %s: median %.3f s, %s iterations, J1 %.10f, tolerances %s\n",
               ipopt.solver.c_str(), ipopt_s, Iterations(ipopt).c_str(), ipopt.j1,
               ipopt.ok ? "met" : "NOT met");
-  std::printf("quick: |J1_Ceres - J1_IPOPT| / J1_IPOPT = %.1e; IPOPT / Ceres time = %.2f\n",
-              std::abs(ceres.j1 - ipopt.j1) / ipopt.j1, ipopt_s / ceres_s);
+  const double difference = std::abs(ceres.j1 - ipopt.j1) / ipopt.j1;
+  const bool same = difference <= kQuickSameJ1Relative;
+  std::printf("quick: |J1_Ceres - J1_IPOPT| / J1_IPOPT = %.1e (%s %.0e); IPOPT / Ceres time "
+              "= %.2f\n",
+              difference, same ? "<=" : "NOT <=", kQuickSameJ1Relative, ipopt_s / ceres_s);
+  return same;
 }
 
 void ValidateFlags() {
@@ -427,7 +434,8 @@ int Run() {
     }
   }
   PrintTable(rows);
-  if (FLAGS_quick) PrintQuickSummary(rows.back(), rows.front());
+  bool all_ok = true;
+  if (FLAGS_quick) all_ok &= PrintQuickSummary(rows.back(), rows.front());
 
   if (FLAGS_check_minima && !FLAGS_quick && !ceres_settings.empty()) {
     const IpoptHessian hessian =
@@ -449,7 +457,6 @@ int Run() {
     }
   }
   std::printf("\nload average at end %s\n", LoadAverage().c_str());
-  bool all_ok = true;
   for (const Row& r : rows) all_ok &= r.ok;
   return all_ok ? tools::kExitOk : tools::kExitFailure;
 }
