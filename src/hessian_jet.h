@@ -42,7 +42,9 @@ constexpr int PackedIndex(int i, int j) { return i * (i + 1) / 2 + j; }  // j <=
 template <int K>
 class HessianJet {
  public:
-  HessianJet() = default;
+  // User-provided, so that value-initialization (std::vector<HessianJet>(k),
+  // T()) does not zero the arrays: only the first n entries are ever read.
+  HessianJet() {}
   explicit HessianJet(double value) : a(value) {}
   // The variable `index` of n, at value.
   static HessianJet Variable(double value, int index, int n) {
