@@ -38,7 +38,11 @@ enum class IpoptHessian {
   // sigma grad^2 f + sum_i lambda_i grad^2 c_i assembled into IPOPT's lower
   // triangle; a cost term r^T r contributes 2 (J^T J + sum_k r_k grad^2 r_k).
   // A block without second-order functor (or with more varying columns than
-  // the jet holds) falls back to kDifferencedJets.
+  // the jet holds) falls back to kDifferencedJets.  The entries of fixed
+  // variables (q(0), q(N), u1) are left zero: IPOPT takes those variables out
+  // as parameters (fixed_variable_treatment make_parameter, its default), so
+  // IPOPT's own second-order derivative_test lists them, and only them
+  // (the others to its 1e-4 finite-difference accuracy, N = 10).
   kExact,
   // The Lagrangian's Hessian by forward differences of the exact (Jet)
   // gradients of each block, ~1e-8 relative error.
