@@ -46,9 +46,9 @@ DEFINE_string(ipopt_hessians, "exact,differenced_jets,lbfgs",
               "second-order autodiff), differenced_jets (by forward differences of the Jet "
               "gradients), lbfgs (limited-memory)");
 DEFINE_bool(quick, false,
-            "only GaitProblem's default Ceres path and IPOPT with exact Hessians (overrides "
-            "--ceres and --ipopt_hessians, no --check_minima), then their medians, iterations, "
-            "J1 and the time ratio on one line each");
+            "only GaitProblem's default Ceres path and IPOPT with exact Hessians (not with "
+            "--ceres, --ipopt_hessians or --check_minima), then their medians, iterations, J1 "
+            "and the time ratio on one line each; exit 1 unless both J1 agree to 1e-6");
 DEFINE_bool(ipopt_timing_statistics, false,
             "IPOPT's own print_timing_statistics on the first cold start of each IPOPT row");
 DEFINE_int32(lbfgs_memory, 6, "IPOPT's limited_memory_max_history (>= 1)");
@@ -340,6 +340,13 @@ bool PrintQuickSummary(const Row& ceres, const Row& ipopt) {
 
 void ValidateFlags() {
   if (FLAGS_repetitions < 1) tools::FlagError("repetitions", "must be >= 1");
+  if (FLAGS_quick) {
+    for (const char* flag : {"ceres", "ipopt_hessians", "check_minima"}) {
+      if (!gflags::GetCommandLineFlagInfoOrDie(flag).is_default) {
+        tools::FlagError(flag, "is fixed by --quick (the default Ceres path, IPOPT exact)");
+      }
+    }
+  }
   if (FLAGS_N < 4 || FLAGS_N % 2 != 0) {
     tools::FlagError("N", "must be even and >= 4, got " + std::to_string(FLAGS_N));
   }
