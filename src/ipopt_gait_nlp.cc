@@ -198,7 +198,9 @@ class SumOfSquaresBlock final : public NlpBlock {
 // in its order.
 class GaitNlp : public Ipopt::TNLP {
  public:
-  GaitNlp(const BipedModel& model, const GaitProblem& problem, IpoptHessian hessian);
+  // second_order false: as if no block had exact second derivatives.
+  GaitNlp(const BipedModel& model, const GaitProblem& problem, IpoptHessian hessian,
+          bool second_order = true);
 
   // TNLP.
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag,
@@ -295,7 +297,8 @@ class GaitNlp : public Ipopt::TNLP {
   double hessian_time_s_ = 0.0;
 };
 
-GaitNlp::GaitNlp(const BipedModel& model, const GaitProblem& problem, IpoptHessian hessian)
+GaitNlp::GaitNlp(const BipedModel& model, const GaitProblem& problem, IpoptHessian hessian,
+                 bool second_order)
     : num_intervals_(problem.options().num_intervals), hessian_(hessian) {
   const GaitProblemOptions& o = problem.options();
   const int n = num_intervals_;
@@ -326,7 +329,7 @@ GaitNlp::GaitNlp(const BipedModel& model, const GaitProblem& problem, IpoptHessi
   for (const CostBlock& cost : transcription.costs) {
     Entry e;
     e.block = std::make_unique<SumOfSquaresBlock>(cost.cost, Columns(cost.variables));
-    e.second_order = cost.second_order;
+    if (second_order) e.second_order = cost.second_order;
     cost_.push_back(std::move(e));
   }
   // Constraints: one row per value with the block's bounds, scaled by the
@@ -352,7 +355,7 @@ GaitNlp::GaitNlp(const BipedModel& model, const GaitProblem& problem, IpoptHessi
     const int first = c.leading_constant_values;
     AddConstraint(std::move(block), c.family, c.lower.data() + first, c.upper.data() + first,
                   FamilyTolerance(o, c.family));
-    constraints_.back().second_order = c.second_order;
+    if (second_order) constraints_.back().second_order = c.second_order;
     constraints_.back().first_value = first;
   }
   BuildStructure();
@@ -771,8 +774,9 @@ struct GaitNlpDerivatives::Nlps {
   Ipopt::SmartPtr<GaitNlp> exact, differenced;
 };
 
-GaitNlpDerivatives::GaitNlpDerivatives(const BipedModel& model, const GaitProblem& problem)
-    : nlps_(new Nlps{new GaitNlp(model, problem, IpoptHessian::kExact),
+GaitNlpDerivatives::GaitNlpDerivatives(const BipedModel& model, const GaitProblem& problem,
+                                       bool second_order)
+    : nlps_(new Nlps{new GaitNlp(model, problem, IpoptHessian::kExact, second_order),
                      new GaitNlp(model, problem, IpoptHessian::kDifferencedJets)}) {}
 
 GaitNlpDerivatives::~GaitNlpDerivatives() = default;

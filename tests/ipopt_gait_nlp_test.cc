@@ -149,6 +149,24 @@ TEST(IpoptGaitNlpTest, ExactHessianMatchesCentralDifferencesOfTheGradient) {
   EXPECT_LT(worst, 1e-8 * scale) << "largest entry " << scale;
 }
 
+TEST(IpoptGaitNlpTest, ExactHessianFallsBackToDifferencesForBlocksWithoutSecondOrder) {
+  const BipedModel model;
+  GaitProblem problem(model, SmallProblem());
+  GuessPerturbation perturbation;
+  perturbation.seed = 5;
+  problem.PerturbGuess(perturbation);
+  const GaitNlpDerivatives with(model, problem);
+  const GaitNlpDerivatives without(model, problem, /*second_order=*/false);
+  const LagrangianPoint p = RandomPoint(with, 5);
+  const std::vector<double> differenced =
+      with.LagrangianHessian(IpoptHessian::kDifferencedJets, p.x, p.obj_factor, p.lambda);
+  // The same arithmetic as the differenced option, to the bit.
+  EXPECT_EQ(without.LagrangianHessian(IpoptHessian::kExact, p.x, p.obj_factor, p.lambda),
+            differenced);
+  EXPECT_NE(with.LagrangianHessian(IpoptHessian::kExact, p.x, p.obj_factor, p.lambda),
+            differenced);
+}
+
 TEST(IpoptGaitNlpTest, ExactHessianReachesCeresMinimumToTheTolerances) {
   ExpectSameMinimumAsCeres(IpoptHessian::kExact);
 }

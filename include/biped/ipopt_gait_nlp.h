@@ -114,7 +114,10 @@ GaitNlpEvaluation EvaluateGaitNlp(const BipedModel& model, const GaitProblem& pr
 // L = obj_factor J1 + lambda^T g(x).
 class GaitNlpDerivatives {
  public:
-  GaitNlpDerivatives(const BipedModel& model, const GaitProblem& problem);
+  // second_order false: kExact as if no block had a second-order functor
+  // (the fallback to differences, for testing it).
+  GaitNlpDerivatives(const BipedModel& model, const GaitProblem& problem,
+                     bool second_order = true);
   ~GaitNlpDerivatives();
 
   int num_variables() const;
