@@ -250,6 +250,25 @@ LowestSwingFoot FindLowestSwingFoot(const BipedModel& model, const Gait& gait) {
   return lowest;
 }
 
+LowestSwingFootBetweenNodes FindLowestSwingFootOnInterpolant(const BipedModel& model,
+                                                             const Gait& gait,
+                                                             double resolution_s) {
+  CHECK_GT(resolution_s, 0.0);
+  LowestSwingFootBetweenNodes lowest;
+  lowest.height_m = std::numeric_limits<double>::infinity();
+  for (int k = 1; k * resolution_s < gait.T; ++k) {
+    const double t = k * resolution_s;
+    const double height = model.Position(Point::kSwingFoot, InterpolateGait(gait, t).q)(1);
+    if (height < lowest.height_m) lowest = {height, t};
+  }
+  return lowest;
+}
+
+double TouchdownVerticalVelocity(const BipedModel& model, const Gait& gait) {
+  const GaitNode& last = gait.nodes.back();
+  return model.Velocity(Point::kSwingFoot, last.q, last.qd)(1);
+}
+
 double GaitPeriodicityError(const BipedModel& model, const Gait& gait) {
   const GaitNode& first = gait.nodes.front();
   const GaitNode& last = gait.nodes.back();

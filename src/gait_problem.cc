@@ -25,6 +25,9 @@ constexpr int kMaxIntervals = 2000;
 constexpr double kMaxSpeed_mps = 5.0;
 // Clearances above the leg's length (0.77 m) cannot be met.
 constexpr double kMaxClearance_m = 1.0;
+// Swing-foot speeds: the foot of a 0.77 m leg at 5 m/s walking moves at most
+// a few m/s.
+constexpr double kMaxFootSpeed_mps = 10.0;
 constexpr double kMaxDuration_s = 100.0;
 constexpr int kMaxStages = 1000;
 constexpr int kMaxIterationsPerStage = 100000;
@@ -86,12 +89,30 @@ std::optional<OptionError> GaitProblemOptions::Validate() const {
   if (!qf.allFinite() || !sb.Contains(qf, Vec5<double>::Zero())) {
     return OptionError{"qf", "is outside the q box"};
   }
-  for (const auto& [field, h] : {std::pair<const char*, double>{"clearance_m", clearance_m},
-                                 {"landing_clearance_m", landing_clearance_m}}) {
-    if (!(h >= 0.0 && h <= kMaxClearance_m)) {
-      return OptionError{field, "must be in [0, " + FormatShort(kMaxClearance_m) + "] m, got " +
-                                    FormatShort(h)};
-    }
+  if (!(clearance_m >= 0.0 && clearance_m <= kMaxClearance_m)) {
+    return OptionError{"clearance_m", "must be in [0, " + FormatShort(kMaxClearance_m) +
+                                          "] m, got " + FormatShort(clearance_m)};
+  }
+  if (!(landing_height_m >= 0.0 && landing_height_m <= kMaxClearance_m)) {
+    return OptionError{"landing_height_m", "must be in [0, " + FormatShort(kMaxClearance_m) +
+                                               "] m, got " + FormatShort(landing_height_m)};
+  }
+  if (landing_height_m > 0.0 && !clearance_on_interpolant) {
+    return OptionError{"landing_height_m",
+                       "is a height on the interpolant: needs clearance_on_interpolant"};
+  }
+  if (!(landing_slope_mps >= 0.0 && landing_slope_mps <= kMaxFootSpeed_mps) ||
+      (landing_height_m > 0.0 && landing_slope_mps == 0.0)) {
+    return OptionError{"landing_slope_mps",
+                       std::string("must be in ") + (landing_height_m > 0.0 ? "(" : "[") +
+                           "0, " + FormatShort(kMaxFootSpeed_mps) + "] m/s" +
+                           (landing_height_m > 0.0 ? " with a landing height" : "") +
+                           ", got " + FormatShort(landing_slope_mps)};
+  }
+  if (!(touchdown_speed_mps >= 0.0 && touchdown_speed_mps <= kMaxFootSpeed_mps)) {
+    return OptionError{"touchdown_speed_mps", "must be in [0, " +
+                                                  FormatShort(kMaxFootSpeed_mps) +
+                                                  "] m/s, got " + FormatShort(touchdown_speed_mps)};
   }
   if (!(min_duration_s > 0.0 && min_duration_s < kMaxDuration_s)) {
     return OptionError{"min_duration_s", "must be in (0, " + FormatShort(kMaxDuration_s) +
@@ -153,9 +174,7 @@ std::optional<OptionError> GuessPerturbation::Validate() const {
 }
 
 double MinimumFootHeight(const GaitProblemOptions& o, int j) {
-  const int n = o.num_intervals;
-  if (j == n / 2) return std::max(o.clearance_m, o.landing_clearance_m);
-  return j > n / 2 ? o.landing_clearance_m : 0.0;
+  return j == o.num_intervals / 2 ? o.clearance_m : 0.0;
 }
 
 const char* FamilyName(int family) {

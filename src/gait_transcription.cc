@@ -7,11 +7,13 @@
 #include "residuals/discretization.h"
 #include "residuals/dynamics_constraint.h"
 #include "residuals/friction_cost.h"
+#include "residuals/interpolated_foot_height_constraint.h"
 #include "residuals/joint_rate_constraint.h"
 #include "residuals/periodicity_constraint.h"
 #include "residuals/speed_cost.h"
 #include "residuals/swing_foot_height_constraint.h"
 #include "residuals/torque_cost.h"
+#include "residuals/touchdown_velocity_constraint.h"
 
 namespace biped {
 namespace {
@@ -104,13 +106,34 @@ void MakeJointRates(const GaitProblemOptions& o, GaitTranscription* t) {
       MakeBlock(kJointRate, n, backward, {QVar(n - 2), QVar(n - 1), QVar(n), TVar()}));
 }
 
-// Eq. 24 at N/2 and the swing foot above the ground (and the landing
-// clearance) at the other interior nodes.
+// Eq. 24 at N/2 and the swing foot above the ground at the other interior
+// nodes.
 void MakeFootHeights(const BipedModel& model, const GaitProblemOptions& o,
                      GaitTranscription* t) {
   for (int j = 1; j < o.num_intervals; ++j) {
     t->constraints.push_back(MakeBlock(
         kFootHeight, j, SwingFootHeightConstraint(&model, MinimumFootHeight(o, j)), {QVar(j)}));
+  }
+}
+
+// The experiments' landing (options; none in the literal problem): the swing
+// foot above the landing profile on the interpolant of every interval, and
+// its touchdown speed at N.
+void MakeLanding(const BipedModel& model, const GaitProblemOptions& o, GaitTranscription* t) {
+  const int n = o.num_intervals;
+  if (o.clearance_on_interpolant) {
+    const LandingProfile profile{o.landing_height_m, o.landing_slope_mps};
+    for (int j = 0; j < n; ++j) {
+      const InterpolatedFootHeightConstraint between(&model, n, j, profile);
+      const int a = between.first_node();
+      t->constraints.push_back(MakeBlock(kFootHeight, j, between,
+                                         {QVar(a), QVar(a + 1), QVar(a + 2), QVar(a + 3), TVar()}));
+    }
+  }
+  if (o.touchdown_speed_mps > 0.0) {
+    t->constraints.push_back(
+        MakeBlock(kFootHeight, n, TouchdownVelocityConstraint(&model, n, o.touchdown_speed_mps),
+                  {QVar(n - 2), QVar(n - 1), QVar(n), TVar()}));
   }
 }
 
@@ -143,6 +166,7 @@ GaitTranscription TranscribeGaitProblem(const BipedModel& model,
   MakePeriodicity(model, options, &t);
   MakeJointRates(options, &t);
   MakeFootHeights(model, options, &t);
+  MakeLanding(model, options, &t);
   MakeVariableBounds(options, &t);
   return t;
 }

@@ -87,8 +87,17 @@ TEST(GaitProblemTest, OptionsAreValidatedNamingTheField) {
   EXPECT_EQ(field_of(o), "q_min");
   EXPECT_NE(o.Validate()->message.find("q_min(3)"), std::string::npos);
   o = GaitProblemOptions();
-  o.landing_clearance_m = std::numeric_limits<double>::infinity();
-  EXPECT_EQ(field_of(o), "landing_clearance_m");
+  o.landing_height_m = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(field_of(o), "landing_height_m");
+  o = GaitProblemOptions();
+  o.landing_height_m = 0.005;  // a height on the interpolant, which is off
+  EXPECT_EQ(field_of(o), "landing_height_m");
+  o.clearance_on_interpolant = true;  // and without a slope
+  EXPECT_EQ(field_of(o), "landing_slope_mps");
+  o.landing_slope_mps = 0.2;
+  EXPECT_FALSE(o.Validate());
+  o.touchdown_speed_mps = -0.1;
+  EXPECT_EQ(field_of(o), "touchdown_speed_mps");
   o = GaitProblemOptions();
   o.wr = std::nan("");
   EXPECT_EQ(field_of(o), "wr");

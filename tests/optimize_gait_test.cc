@@ -1,10 +1,13 @@
 // optimize_gait's command-line contract.
+#include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <ostream>
 #include <string>
 
 #include "biped/gait.h"
+#include "biped/model.h"
 #include "gtest/gtest.h"
 #include "tool_runner.h"
 
@@ -38,6 +41,45 @@ TEST(OptimizeGaitTest, UnmetTolerancesExitOneAndWriteNothing) {
   EXPECT_NE(r.out.find("dynamics eq. 18"), std::string::npos);  // the violations
   EXPECT_NE(r.err.find("tolerances not met"), std::string::npos);
   EXPECT_FALSE(testing::FileExists(out));
+}
+
+// The experiments' problem (data/experiment_gait.flags) means the same at
+// every N: its landing is stated in continuous time (README, "The
+// experiments' gait").  At N = 50 and 100: J1 within 1 % of each other, the
+// swing foot never below the ground on the interpolant at 1 ms resolution,
+// and a transversal touchdown at the flagfile's speed.  (N = 200 takes
+// longer: tools/experiments/gait_sweep.py.)
+TEST(OptimizeGaitTest, ExperimentsLandingIsTheSameAtEveryN) {
+  const std::string flags =
+      "--flagfile=" + std::string(BIPED_SOURCE_DIR) + "/data/experiment_gait.flags";
+  const BipedModel model;
+  double cost[2];
+  const int grids[2] = {50, 100};
+  for (int k = 0; k < 2; ++k) {
+    const std::string out =
+        ::testing::TempDir() + "/optimize_gait_n" + std::to_string(grids[k]) + ".csv";
+    std::remove(out.c_str());
+    const auto r = RunTool("optimize_gait",
+                           flags + " --N=" + std::to_string(grids[k]) + " --out=" + out);
+    ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+    Gait gait;
+    std::string error;
+    ASSERT_TRUE(ReadGaitFile(out, &gait, &error)) << error;
+    cost[k] = gait.cost;
+    const LowestSwingFootBetweenNodes lowest =
+        FindLowestSwingFootOnInterpolant(model, gait, 1e-3);
+    EXPECT_GT(lowest.height_m, -1e-6) << "N = " << grids[k] << ", t = " << lowest.t_s;
+    // The landing profile min(5 mm, 0.2 m/s (T - t)) holds between the nodes
+    // too, up to the samples' spacing (dt / 4 at most 4.3 ms here).
+    for (double t = 0.5 * gait.T; t < gait.T; t += 1e-3) {
+      const double height = model.Position(Point::kSwingFoot, InterpolateGait(gait, t).q)(1);
+      EXPECT_GT(height, std::min(0.005, 0.2 * (gait.T - t)) - 1e-4)
+          << "N = " << grids[k] << ", t = " << t;
+    }
+    EXPECT_LE(TouchdownVerticalVelocity(model, gait), -0.2 + 1e-8) << "N = " << grids[k];
+    std::remove(out.c_str());
+  }
+  EXPECT_LT(std::abs(cost[1] - cost[0]), 0.01 * cost[0]) << cost[0] << " " << cost[1];
 }
 
 }  // namespace

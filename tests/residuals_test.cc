@@ -4,6 +4,7 @@
 // the list names every functor class residuals/ declares, so that a new one
 // cannot be left out.  Then each functor's value against a direct evaluation
 // of its formula.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +17,7 @@
 #include <vector>
 
 #include "biped/bounds.h"
+#include "biped/gait.h"
 #include "biped/io.h"
 #include "biped/model.h"
 #include "ceres/gradient_checker.h"
@@ -26,6 +28,7 @@
 #include "residuals/dynamics_constraint.h"
 #include "residuals/endpoint_cost.h"
 #include "residuals/friction_cost.h"
+#include "residuals/interpolated_foot_height_constraint.h"
 #include "residuals/joint_rate_constraint.h"
 #include "residuals/penalty.h"
 #include "residuals/periodicity_constraint.h"
@@ -33,6 +36,7 @@
 #include "residuals/speed_cost.h"
 #include "residuals/swing_foot_height_constraint.h"
 #include "residuals/torque_cost.h"
+#include "residuals/touchdown_velocity_constraint.h"
 
 namespace biped {
 namespace {
@@ -169,6 +173,35 @@ struct SwingFootHeightCase {
   static Blocks Point(RandomPoint& r) { return {r.Q()}; }
 };
 
+// Half the cases on the last interval (kLast, where the landing profile's
+// ramp is active at every sample), the others anywhere; a random landing
+// profile, or none.
+struct InterpolatedFootHeightCase {
+  using Functor = InterpolatedFootHeightConstraint;
+  static constexpr const char* kName = "InterpolatedFootHeightConstraint";
+  static Functor Make(RandomPoint& r) {
+    const int interval = r.Uniform(0, 1) < 0.5 ? kN - 1 : static_cast<int>(r.Uniform(0, kN));
+    LandingProfile profile;
+    if (r.Uniform(0, 1) < 0.8) profile = {r.Uniform(0.003, 0.01), r.Uniform(0.1, 0.5)};
+    return Functor(&DynamicsCase::Model(), kN, interval, profile);
+  }
+  // Four consecutive nodes a step apart, and T.
+  static Blocks Point(RandomPoint& r) {
+    const auto q = r.Q();
+    const auto b = r.Near(q, 0.05), c = r.Near(b, 0.05), d = r.Near(c, 0.05);
+    return {q, b, c, d, {r.Duration()}};
+  }
+};
+
+struct TouchdownVelocityCase {
+  using Functor = TouchdownVelocityConstraint;
+  static constexpr const char* kName = "TouchdownVelocityConstraint";
+  static Functor Make(RandomPoint& r) {
+    return Functor(&DynamicsCase::Model(), kN, r.Uniform(0.0, 0.5));
+  }
+  static Blocks Point(RandomPoint& r) { return r.StencilAndDuration(0.05); }
+};
+
 // A cost term's weight w_j(T) at a random node (eq. 15).
 NodeWeight RandomNodeWeight(RandomPoint& r) {
   return NodeWeight(static_cast<int>(r.Uniform(0, kN)), kN, std::exp(-1.0),
@@ -275,7 +308,7 @@ class FunctorTest : public ::testing::Test {};
 
 using AllFunctors =
     ::testing::Types<DynamicsCase, PeriodicityCase, JointRateCase, BoxCase, SwingFootHeightCase,
-                     TorqueCostCase, SpeedCostCase, FrictionCostCase, EndpointCostCase,
+                     InterpolatedFootHeightCase, TouchdownVelocityCase, TorqueCostCase, SpeedCostCase, FrictionCostCase, EndpointCostCase,
                      RhcIntervalCase>;
 TYPED_TEST_SUITE(FunctorTest, AllFunctors);
 
@@ -291,6 +324,10 @@ template <>
 constexpr bool kIsConstraint<BoxConstraint> = true;
 template <>
 constexpr bool kIsConstraint<SwingFootHeightConstraint> = true;
+template <>
+constexpr bool kIsConstraint<InterpolatedFootHeightConstraint> = true;
+template <>
+constexpr bool kIsConstraint<TouchdownVelocityConstraint> = true;
 
 // Residuals evaluated at a point (double).
 template <typename F>
@@ -474,6 +511,62 @@ TEST(ResidualsTest, BoxAndFootHeightRowsAreTheirInequalities) {
   ConstraintRows(SwingFootHeightConstraint::kKind, 1, &h, height.lower().data(),
                  height.upper().data(), c);
   EXPECT_NEAR(RowViolation(ConstraintKind::kLowerBound, 1, c), 0.05, 1e-12);
+}
+
+// The samples are the gait file's interpolant (InterpolateGait, which the
+// simulator's references use) less the landing profile, on an inner and on
+// the last interval.
+TEST(ResidualsTest, InterpolatedFootHeightIsTheGaitInterpolantAboveTheProfile) {
+  const BipedModel model;
+  const LandingProfile profile{0.005, 0.2};
+  RandomPoint r(7);
+  for (const int j : {3, kN / 2 + 4, kN - 1}) {
+    const double T = 0.8, dt = T / kN;
+    const auto a = r.Q(), b = r.Near(a, 0.05), c = r.Near(b, 0.05), d = r.Near(c, 0.05);
+    const InterpolatedFootHeightConstraint f(&model, kN, j, profile);
+    double v[InterpolatedFootHeightConstraint::kNumResiduals];
+    ASSERT_TRUE(f(a.data(), b.data(), c.data(), d.data(), &T, v));
+    // A gait whose nodes j, j+1 carry the stencil's q and qd (the others are
+    // not read).
+    Gait gait;
+    gait.T = T;
+    gait.N = kN;
+    gait.nodes.resize(kN + 1);
+    const Vec5<double> qa(a.data()), qb(b.data()), qc(c.data()), qd(d.data());
+    if (j < kN - 1) {
+      gait.nodes[j].q = qb;
+      gait.nodes[j].qd = (qc - qa) / (2 * dt);
+      gait.nodes[j + 1].q = qc;
+      gait.nodes[j + 1].qd = (qd - qb) / (2 * dt);
+    } else {
+      gait.nodes[j].q = qc;
+      gait.nodes[j].qd = (qd - qb) / (2 * dt);
+      gait.nodes[j + 1].q = qd;
+      gait.nodes[j + 1].qd = (3 * qd - 4 * qc + qb) / (2 * dt);
+    }
+    for (int k = 0; k < InterpolatedFootHeightConstraint::kNumResiduals; ++k) {
+      const double t = (j + (k + 0.5) / InterpolatedFootHeightConstraint::kNumResiduals) * dt;
+      const double height = model.Position(Point::kSwingFoot, InterpolateGait(gait, t).q)(1);
+      const double least = 2 * j >= kN ? std::min(0.005, 0.2 * (T - t)) : 0.0;
+      EXPECT_NEAR(v[k], height - least, 1e-12) << "interval " << j << " sample " << k;
+    }
+  }
+}
+
+// The touchdown speed is minus the swing foot's vertical velocity with qd(N)
+// the backward difference.
+TEST(ResidualsTest, TouchdownVelocityIsTheSwingFootsDescent) {
+  const BipedModel model;
+  RandomPoint r(8);
+  const auto a = r.Q(), b = r.Near(a, 0.05), c = r.Near(b, 0.05);
+  const double T = 0.8, dt = T / kN;
+  const TouchdownVelocityConstraint f(&model, kN, 0.2);
+  double v;
+  ASSERT_TRUE(f(a.data(), b.data(), c.data(), &T, &v));
+  const Vec5<double> q(c.data());
+  const Vec5<double> qd = (3 * q - 4 * Vec5<double>(b.data()) + Vec5<double>(a.data())) / (2 * dt);
+  EXPECT_NEAR(v, -(model.Jacobian(Point::kSwingFoot, q) * qd)(1), 1e-12);
+  EXPECT_EQ(f.lower()[0], 0.2);
 }
 
 TEST(ResidualsTest, PenaltyIsTheAugmentedLagrangian) {

@@ -44,9 +44,21 @@ DEFINE_string(u_min, "0,-500,-500,-500,-500",
               "lower torque bounds u1..u5 (N*m); u_min = u_max holds a torque constant");
 DEFINE_string(u_max, "0,500,500,500,500", "upper torque bounds u1..u5 (N*m)");
 DEFINE_double(clearance_m, 0.05, "foot clearance p2v(N/2), m, in [0, 1] (eq. 24)");
-DEFINE_double(landing_clearance_m, 0.0,
-              "least swing-foot height at the nodes N/2 < j < N, m, in [0, 1]; 0: only above "
-              "the ground, as docs/conventions.md requires");
+// The experiments' landing (README, "The experiments' gait"; off by default,
+// as in the literal problem; data/experiment_gait.flags sets them).
+DEFINE_bool(clearance_on_interpolant, false,
+            "keep the swing foot above the ground also between the nodes, at 4 samples per "
+            "interval of the gait file's interpolant");
+DEFINE_double(landing_height_m, 0.0,
+              "least swing-foot height on the interpolant in the landing half, "
+              "min(landing_height_m, landing_slope_mps * (T - t)), m, in [0, 1]; needs "
+              "--clearance_on_interpolant");
+DEFINE_double(landing_slope_mps, 0.0,
+              "slope of that least height towards touchdown, m/s, in [0, 10] (> 0 with a "
+              "landing height)");
+DEFINE_double(touchdown_speed_mps, 0.0,
+              "least downward speed of the swing foot at touchdown (node N), m/s, in [0, 10]; "
+              "0: no bound");
 DEFINE_double(T_min_s, 0.2, "lower bound of the step duration T, s, in (0, 100)");
 DEFINE_double(T_max_s, 3.0, "upper bound of the step duration T, s, in (T_min, 100]");
 
@@ -77,6 +89,10 @@ DEFINE_bool(progress, false, "print Ceres' per-iteration table of every stage");
 namespace biped {
 namespace {
 
+// The swing foot's lowest point between the nodes is reported at this
+// resolution (README, "The experiments' gait").
+constexpr double kInterpolantResolution_s = 1e-3;
+
 std::vector<double> ParseListFlag(const char* name, const std::string& text, int count) {
   std::vector<double> values;
   std::string why;
@@ -93,7 +109,9 @@ const char* FlagOfField(const std::string& field) {
       {"wr", "wr"},                  {"epsilon", "epsilon"},
       {"q_min", "x_min"},            {"qd_min", "x_min"},
       {"u_min", "u_min"},            {"qf", "qf"},
-      {"clearance_m", "clearance_m"}, {"landing_clearance_m", "landing_clearance_m"},
+      {"clearance_m", "clearance_m"},
+      {"landing_height_m", "landing_height_m"}, {"landing_slope_mps", "landing_slope_mps"},
+      {"touchdown_speed_mps", "touchdown_speed_mps"},
       {"min_duration_s", "T_min_s"}, {"max_duration_s", "T_max_s"}, {"initial_rho", "initial_rho_scale"},
       {"rho_growth", "rho_growth"},  {"max_stages", "max_stages"},
       {"max_iterations_per_stage", "max_iterations"}, {"num_threads", "num_threads"},
@@ -113,7 +131,10 @@ GaitProblemOptions OptionsFromFlags(const BipedModel& model) {
   o.wr = FLAGS_wr;
   o.epsilon = FLAGS_epsilon;
   o.clearance_m = FLAGS_clearance_m;
-  o.landing_clearance_m = FLAGS_landing_clearance_m;
+  o.clearance_on_interpolant = FLAGS_clearance_on_interpolant;
+  o.landing_height_m = FLAGS_landing_height_m;
+  o.landing_slope_mps = FLAGS_landing_slope_mps;
+  o.touchdown_speed_mps = FLAGS_touchdown_speed_mps;
   o.min_duration_s = FLAGS_T_min_s;
   o.max_duration_s = FLAGS_T_max_s;
   const std::vector<double> x_min = ParseListFlag("x_min", FLAGS_x_min, 2 * kNumJoints);
@@ -206,6 +227,14 @@ int Run() {
   std::printf("  impact |Ix|/Iy          %.4f\n", pv.impact_friction_ratio);
   std::printf("  old stance foot after   (%.4f, %.4f) m/s (upward needed)\n",
               pv.old_stance_foot_velocity_mps(0), pv.old_stance_foot_velocity_mps(1));
+  const Gait solved = problem.ToGait();
+  const LowestSwingFootBetweenNodes between =
+      FindLowestSwingFootOnInterpolant(model, solved, kInterpolantResolution_s);
+  const double touchdown_vy = TouchdownVerticalVelocity(model, solved);
+  std::printf("swing foot:\n");
+  std::printf("  lowest on the interpolant (1 ms)  %.3e m at t = %.3f s\n", between.height_m,
+              between.t_s);
+  std::printf("  vertical velocity at touchdown    %.4f m/s\n", touchdown_vy);
   const double step = problem.StepLength();
   std::printf("T = %.17g s\nstep length = %.17g m\nmean speed = %.17g m/s\nJ1 = %.17g\n",
               problem.duration_s(), step, step / problem.duration_s(), problem.CostJ1());
@@ -219,7 +248,7 @@ int Run() {
     return tools::kExitFailure;
   }
   if (!FLAGS_out.empty()) {
-    Gait gait = problem.ToGait();
+    Gait gait = solved;
     gait.SetHeader("step_length", FormatDouble(step));
     gait.SetHeader("mean_speed", FormatDouble(step / problem.duration_s()));
     gait.SetHeader("wu", FormatDouble(options.wu));
@@ -227,11 +256,21 @@ int Run() {
     gait.SetHeader("wr", FormatDouble(options.wr));
     gait.SetHeader("epsilon", FormatDouble(options.epsilon));
     gait.SetHeader("clearance_m", FormatDouble(options.clearance_m));
+    if (options.clearance_on_interpolant) {
+      gait.SetHeader("clearance_on_interpolant", "1");
+      gait.SetHeader("landing_height_m", FormatDouble(options.landing_height_m));
+      gait.SetHeader("landing_slope_mps", FormatDouble(options.landing_slope_mps));
+    }
+    if (options.touchdown_speed_mps > 0.0) {
+      gait.SetHeader("touchdown_speed_mps", FormatDouble(options.touchdown_speed_mps));
+    }
     gait.SetHeader("dynamics_defect_nm", FormatDouble(v.dynamics_nm()));
     gait.SetHeader("periodicity_error", FormatDouble(v.periodicity()));
     const LowestSwingFoot lowest = FindLowestSwingFoot(model, gait);
     gait.SetHeader("min_swing_foot_height_m", FormatDouble(lowest.height_m));
     gait.SetHeader("min_swing_foot_node", std::to_string(lowest.node));
+    gait.SetHeader("min_swing_foot_interpolant_m", FormatDouble(between.height_m));
+    gait.SetHeader("touchdown_vy_mps", FormatDouble(touchdown_vy));
     outputs.Set("out", FormatGait(gait));
     std::string error;
     if (!outputs.Commit(&error)) {

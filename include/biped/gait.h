@@ -74,6 +74,21 @@ struct LowestSwingFoot {
 };
 LowestSwingFoot FindLowestSwingFoot(const BipedModel& model, const Gait& gait);
 
+// The swing foot's lowest height on the gait's interpolant (InterpolateGait)
+// at t = k resolution_s inside the step, 0 < t < T (the ends are on the
+// ground by construction), and the time of it.
+struct LowestSwingFootBetweenNodes {
+  double height_m = 0.0;
+  double t_s = 0.0;
+};
+LowestSwingFootBetweenNodes FindLowestSwingFootOnInterpolant(const BipedModel& model,
+                                                             const Gait& gait,
+                                                             double resolution_s);
+
+// The swing foot's vertical velocity at touchdown, from row N (m/s; < 0
+// coming down).
+double TouchdownVerticalVelocity(const BipedModel& model, const Gait& gait);
+
 // ||x(0) - Delta(x(N))||_inf through the model's impact map: how far the gait
 // is from being periodic (eq. 21).
 double GaitPeriodicityError(const BipedModel& model, const Gait& gait);

@@ -13,6 +13,8 @@
 //        x(0) = Delta(x(N))                            eq. 21  } Lagrangian
 //        qd_min <= qd(j) <= qd_max                     eq. 22  } penalties,
 //        p2v(N/2) >= 0.05, p2v(j) >= 0                 eq. 24  } continuation
+//        (options: p2v on the interpolant, touchdown          }
+//        speed, f1v margin; GaitProblemOptions)               }
 //        q_min <= q(j) <= q_max                        eq. 22  }
 //        u_min <= u <= u_max, T_min <= T <= T_max      eq. 19, 23: Ceres bounds
 //
@@ -60,9 +62,17 @@ struct GaitProblemOptions {
   // Pre-impact posture q(N) in relative coordinates (eq. 20).
   Vec5<double> qf = PaperPreImpactPosture(BipedModel());
   double clearance_m = 0.05;       // eq. 24 at N/2
-  // The swing foot's least height at the nodes of the landing half,
-  // N/2 < j < N (0 at the nodes before; README, "the landing clearance").
-  double landing_clearance_m = 0.0;
+  // The experiments' landing, stated in continuous time (README, "The
+  // experiments' gait"; all off by default, the literal problem):
+  // the swing foot above the ground also between the nodes, on the gait
+  // file's interpolant (InterpolatedFootHeightConstraint), and in the
+  // landing half at least min(landing_height_m, landing_slope_mps (T - t)).
+  bool clearance_on_interpolant = false;
+  double landing_height_m = 0.0;   // needs clearance_on_interpolant
+  double landing_slope_mps = 0.0;  // > 0 if landing_height_m > 0
+  // The swing foot's downward speed at touchdown (node N) at least this;
+  // 0: no bound (TouchdownVelocityConstraint).
+  double touchdown_speed_mps = 0.0;
   double min_duration_s = 0.2;     // eq. 19 (T > 0) as a box
   double max_duration_s = 3.0;
 
@@ -107,7 +117,7 @@ struct GuessPerturbation {
 };
 
 // Least swing-foot height at interior node j, 0 < j < N: eq. 24's clearance
-// at N/2, the landing clearance after it, 0 before (docs/conventions.md).
+// at N/2, 0 at the others (docs/conventions.md).
 double MinimumFootHeight(const GaitProblemOptions& options, int j);
 
 // Largest constraint violations of the current variables, per family (in its
