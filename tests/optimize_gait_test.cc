@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <ostream>
 #include <string>
+#include <utility>
 
 #include "biped/gait.h"
 #include "biped/model.h"
@@ -80,6 +81,42 @@ TEST(OptimizeGaitTest, ExperimentsLandingIsTheSameAtEveryN) {
     std::remove(out.c_str());
   }
   EXPECT_LT(std::abs(cost[1] - cost[0]), 0.01 * cost[0]) << cost[0] << " " << cost[1];
+}
+
+// The committed gaits are what their flagfiles make (the header's keys, J1
+// and the columns), so that data/ and the report's gaits agree.
+TEST(OptimizeGaitTest, CommittedGaitsReproduceFromTheirFlagfiles) {
+  const std::string data = std::string(BIPED_SOURCE_DIR) + "/data/";
+  for (const auto& [flagfile, committed] :
+       {std::pair<std::string, std::string>{"paper_gait.flags", "gait_vd0.5.csv"},
+        {"experiment_gait.flags", "gait_vd0.5_experiment.csv"}}) {
+    const std::string out = ::testing::TempDir() + "/optimize_gait_" + committed;
+    std::remove(out.c_str());
+    const auto r = RunTool("optimize_gait", "--flagfile=" + data + flagfile + " --out=" + out);
+    ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+    Gait made, kept;
+    std::string error;
+    ASSERT_TRUE(ReadGaitFile(out, &made, &error)) << error;
+    ASSERT_TRUE(ReadGaitFile(data + committed, &kept, &error)) << error;
+    ASSERT_EQ(made.header.size(), kept.header.size()) << flagfile;
+    for (size_t k = 0; k < made.header.size(); ++k) {
+      EXPECT_EQ(made.header[k].first, kept.header[k].first) << flagfile;
+    }
+    EXPECT_NEAR(made.cost, kept.cost, 1e-9 * kept.cost) << flagfile;
+    ASSERT_EQ(made.nodes.size(), kept.nodes.size());
+    double largest = 0.0;
+    for (size_t j = 0; j < made.nodes.size(); ++j) {
+      const GaitNode &a = made.nodes[j], &b = kept.nodes[j];
+      largest = std::max({largest, std::abs(a.t - b.t), (a.q - b.q).cwiseAbs().maxCoeff(),
+                          (a.qd - b.qd).cwiseAbs().maxCoeff(),
+                          (a.qdd - b.qdd).cwiseAbs().maxCoeff(),
+                          (a.u - b.u).cwiseAbs().maxCoeff()});
+    }
+    // The same build reproduces them exactly; another compiler's round-off
+    // moves the solution by far less than the tolerances.
+    EXPECT_LT(largest, 1e-6) << flagfile;
+    std::remove(out.c_str());
+  }
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // The receding horizon controller in the closed loop of the hybrid simulator
 // (the paper's §4 with the stance foot pinned, as its model has it), on the
-// gait with a 5 mm landing clearance (data/gait_vd0.5_landing5mm.csv).
+// experiments' gait (data/gait_vd0.5_experiment.csv, its landing stated in
+// continuous time: README, "The experiments' gait").
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -18,7 +19,7 @@ class RhcClosedLoopTest : public ::testing::Test {
  protected:
   void SetUp() override {
     std::string error;
-    ASSERT_TRUE(ReadGaitFile(std::string(BIPED_SOURCE_DIR) + "/data/gait_vd0.5_landing5mm.csv",
+    ASSERT_TRUE(ReadGaitFile(std::string(BIPED_SOURCE_DIR) + "/data/gait_vd0.5_experiment.csv",
                              &gait_, &error))
         << error;
     options_.fall.contact = ContactModel::kPinned;
@@ -138,22 +139,20 @@ TEST_F(RhcClosedLoopTest, SurvivesTheFortyNewtonSecondPushAndReturnsToTheOrbit) 
 }
 
 // The paper's Tc = 10 ms with the working Sf (this project's earlier
-// default) survives E1 too, but walks ~4 s of quick short steps and is not
-// back on E0's orbit by 6 s; over 20 s it is (README).
-TEST_F(RhcClosedLoopTest, WithTheTenMillisecondHorizonE1RecoversOnlyAfterSixSeconds) {
+// default) walks E0 on this gait, but E1's push makes it fall within a
+// second (the swing foot scuffs), where the earlier gait with 5 mm at the
+// nodes (data/gait_vd0.5_landing5mm.csv, removed after d189b87) survived it
+// and was back on E0's orbit after 20 s.  Tc = 10 ms is sensitive to the
+// landing (README, "The experiments' gait"); the working Tc = 30 ms is not.
+TEST_F(RhcClosedLoopTest, WithTheTenMillisecondHorizonE1Falls) {
   RhcOptions tc10;
   tc10.horizon_s = 0.01;
-  options_.duration_s = 20.0;
   const SimulationResult e0 = Run(tc10);
+  ASSERT_FALSE(e0.fell) << FallReasonName(e0.fall_reason) << " at " << e0.fall_time_s;
   options_.impulse_ns = 40.0;
-  options_.duration_s = 6.0;
-  const SimulationResult at6 = Run(tc10);
-  ASSERT_FALSE(at6.fell) << FallReasonName(at6.fall_reason) << " at " << at6.fall_time_s;
-  EXPECT_GT(at6.impacts.back().poincare_error, e0.impacts.back().poincare_error + 0.5);
-  options_.duration_s = 20.0;
   const SimulationResult r = Run(tc10);
-  ASSERT_FALSE(r.fell) << FallReasonName(r.fall_reason) << " at " << r.fall_time_s;
-  ExpectOnTheOrbitOf(e0, r);
+  EXPECT_TRUE(r.fell);
+  EXPECT_LT(r.fall_time_s, 3.5);
 }
 
 // The paper's literal endpoint weights fall without any push, within two

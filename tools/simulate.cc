@@ -32,7 +32,7 @@
 
 // The contract's flags (docs/conventions.md), with its defaults.
 DEFINE_string(controller, "rhc", "controller: rhc | pd");
-DEFINE_string(gait, "data/gait_vd0.5_landing5mm.csv",
+DEFINE_string(gait, "data/gait_vd0.5_experiment.csv",
               "gait file (docs/conventions.md): the reference of the controllers, the start "
               "state of --start=gait and the target of poincare_error");
 DEFINE_double(duration_s, 6.0, "simulated time, s, in (0, 1e5]");

@@ -16,7 +16,7 @@ namespace {
 Gait LoadGait() {
   Gait gait;
   std::string error;
-  CHECK(ReadGaitFile(std::string(BIPED_SOURCE_DIR) + "/data/gait_vd0.5_landing5mm.csv", &gait,
+  CHECK(ReadGaitFile(std::string(BIPED_SOURCE_DIR) + "/data/gait_vd0.5_experiment.csv", &gait,
                      &error))
       << error;
   return gait;

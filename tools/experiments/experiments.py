@@ -30,7 +30,7 @@ import time
 from biped_experiments import cli, files, protocol
 from biped_experiments.limits import BRIEF_FIELDS, find_limit
 from biped_experiments.runner import (ExperimentError, SimulationRunner, ThreadPoolMap,
-                                      flag_args, thread_map, tool_path)
+                                      thread_map, tool_path)
 
 # The summary fields results.json keeps of every experiment run, besides the
 # controller's own (prefixed by its name: rhc_..., pd_...; docs/conventions.md
@@ -108,16 +108,17 @@ def gait_difference(path, committed):
     return max(abs(x - y) for c in files.GAIT_COLUMNS for x, y in zip(a[c], b[c]))
 
 
-def optimize_gaits(optimize_gait, flagfile, gait_dir, log_dir, committed_dir):
+def optimize_gaits(optimize_gait, data_dir, gait_dir, log_dir):
     """Regenerates protocol.GAITS (the paper's literal gait and the
-    landing-clearance gait) in parallel; returns {label: {"file", "flags",
-    "header", "log", "committed"}}, "committed" comparing it with the file of
-    the same name in committed_dir."""
+    experiments' gait) from their flagfiles in data_dir, in parallel; returns
+    {label: {"file", "flags", "header", "log", "committed"}}, "committed"
+    comparing it with the file of the same name in data_dir."""
+    committed_dir = data_dir
 
     def optimize(label):
-        file_name, extra = protocol.GAITS[label]
+        file_name, flagfile = protocol.GAITS[label]
         path = os.path.join(gait_dir, file_name)
-        flags = [f"--flagfile={flagfile}"] + flag_args(extra)
+        flags = [f"--flagfile={os.path.join(data_dir, flagfile)}"]
         args = [optimize_gait] + flags + [f"--out={path}"]
         done = subprocess.run(args, capture_output=True, text=True)
         log = os.path.join(log_dir, f"optimize_gait_{label}.log")
@@ -158,9 +159,8 @@ def reproduce(a):
     simulate = tool_path(a.build_dir, "simulate")
     optimize_gait = tool_path(a.build_dir, "optimize_gait")
 
-    progress("optimizing the literal and the landing-clearance gait")
-    gaits = optimize_gaits(optimize_gait, a.gait_flags, gait_dir, log_dir,
-                           os.path.dirname(a.gait_flags))
+    progress("optimizing the literal and the experiments' gait")
+    gaits = optimize_gaits(optimize_gait, a.data_dir, gait_dir, log_dir)
     gaits_s = time.monotonic() - started
     progress(f"gaits: T = {float(gaits['literal']['header']['T']):.4f} s and "
              f"{float(gaits['landing']['header']['T']):.4f} s ({gaits_s:.1f} s)")
@@ -243,8 +243,9 @@ def main():
     commands = parser.add_subparsers(dest="command", required=True)
     run = commands.add_parser("reproduce", help="the report's whole protocol")
     run.add_argument("--build_dir", default="build")
-    run.add_argument("--gait_flags", default=protocol.PAPER_GAIT_FLAGS,
-                     help="optimize_gait flagfile of the paper's gait")
+    run.add_argument("--data_dir", default=os.path.dirname(protocol.PAPER_GAIT_FLAGS),
+                     help="the gaits' optimize_gait flagfiles (protocol.GAITS) and the "
+                          "committed gaits")
     run.add_argument("--out_dir", default="build/reproduction",
                      help="every run's CSV and JSON (runs/), the tools' logs (logs/)")
     run.add_argument("--report_dir", default="report",

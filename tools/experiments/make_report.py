@@ -593,7 +593,7 @@ def observations_section(results, limits, gaits):
     notes.append(
         f"The literal optimum's swing foot comes down to {labels.length_text(height)} at node "
         f"{node} of {last}, an early impact in continuous time; the closed-loop runs use the "
-        "landing-clearance gait instead.")
+        "experiments' gait (its landing stated in continuous time) instead.")
     for label, gait in (("literal", gaits["literal"]), ("landing", gaits["landing"])):
         if gait.has("committed"):
             diff = gait["committed"]["max_abs_difference"].num_or_none()

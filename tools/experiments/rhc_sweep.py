@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The RHC's E0-E3 (pinned foot, the landing-clearance gait, the protocol's
+"""The RHC's E0-E3 (pinned foot, the experiments' gait, the protocol's
 duration) over a grid of horizons Tc (h = 1, control still every 10 ms),
 endpoint scales and q-dot weights (Sf = scale * diag(1,1,1,1,1, w,w,w,w,w), the
 ankle's pair times its torque authority, as in the working setting), judged by

@@ -8,7 +8,7 @@ run recorded (its disturbance, its flags), not typed values.
   /usr/bin/python3 tools/plotting/plot_report.py --results=report/results.json \\
       --runs_dir=build/reproduction/runs --out_dir=report/figures [--jobs=N]
 
-Figures (the paper's numbers): Fig. 3 for the literal and the landing-clearance
+Figures (the paper's numbers): Fig. 3 for the literal and the experiments'
 gait; for E1, E2, E3 (RHC, pinned foot) the stick diagram every 50 ms with the
 left thigh's phase portrait (Figs. 4, 6, 8) and the hip's and the centre of
 mass's position relative to the stance ankle, their velocities and xcop versus
@@ -57,8 +57,8 @@ COMPARISON_CASE = protocol.case_name("impulse_ns", protocol.PD_COMPARISON_PUSH_N
 FIGURE_SPECS = [
     ("fig3_gait_literal.png", "gait", ["literal"], "Fig. 3",
      "The paper's literal optimal gait"),
-    ("fig3_gait_landing5mm.png", "gait", ["landing"], "Fig. 3",
-     "The landing-clearance gait (the closed-loop experiments' reference)"),
+    ("fig3_gait_experiment.png", "gait", ["landing"], "Fig. 3",
+     "The experiments' gait (the closed-loop experiments' reference; its landing in continuous time)"),
     ("e1_stick_phase.png", "stick_phase", [paper_run("E1")], "Fig. 4", "E1: {controllers}"),
     ("e1_hip_xcop.png", "hip_xcop", [paper_run("E1")], "Fig. 5", "E1: {controllers}"),
     ("e2_stick_phase.png", "stick_phase", [paper_run("E2")], "Fig. 6", "E2: {controllers}"),

@@ -25,7 +25,7 @@ elapsed() { awk -v a="$started_at" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f",
 
 echo "== Gaits and experiments ($jobs parallel simulations)" >&2
 "$python" tools/experiments/experiments.py --jobs="$jobs" reproduce --build_dir=build \
-  --gait_flags=data/paper_gait.flags --out_dir="$runs_dir" --report_dir=report
+  --data_dir=data --out_dir="$runs_dir" --report_dir=report
 echo "== The PD study ($(elapsed) s so far)" >&2
 "$python" tools/experiments/pd_study.py --jobs="$jobs" --build_dir=build \
   --results=report/results.json --out=report/pd_study.json

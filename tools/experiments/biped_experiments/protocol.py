@@ -23,12 +23,14 @@ from biped_experiments import files
 # --- Files ---------------------------------------------------------------------
 
 PAPER_GAIT_FLAGS = "data/paper_gait.flags"          # optimize_gait: the paper's gait
-WALKING_GAIT = "data/gait_vd0.5_landing5mm.csv"     # the closed-loop runs' reference
-# The regenerated gaits: label -> (file name, extra optimize_gait flags).
-LANDING_CLEARANCE_M = 0.005      # the walkable gait (README: the literal one grazes)
+# The experiments' problem: the paper's with its landing stated in continuous
+# time (README, "The experiments' gait"; the literal one grazes the ground).
+EXPERIMENT_GAIT_FLAGS = "data/experiment_gait.flags"
+WALKING_GAIT = "data/gait_vd0.5_experiment.csv"     # the closed-loop runs' reference
+# The regenerated gaits: label -> (file name, optimize_gait flagfile in data/).
 GAITS = {
-    "literal": ("gait_vd0.5.csv", {}),
-    "landing": ("gait_vd0.5_landing5mm.csv", {"landing_clearance_m": LANDING_CLEARANCE_M}),
+    "literal": ("gait_vd0.5.csv", "paper_gait.flags"),
+    "landing": ("gait_vd0.5_experiment.csv", "experiment_gait.flags"),
 }
 CLOSED_LOOP_GAIT = "landing"     # the label of the gait every simulation follows
 
@@ -267,7 +269,8 @@ def record():
         "torso_error_scale": TORSO_ERROR_SCALE,
         "pd_comparison_push_ns": PD_COMPARISON_PUSH_NS,
         "pd_comparison_torso_scale": PD_COMPARISON_TORSO_SCALE,
-        "landing_clearance_m": LANDING_CLEARANCE_M, "contacts": list(CONTACTS),
+        "gait_flagfiles": {label: flags for label, (_, flags) in GAITS.items()},
+        "contacts": list(CONTACTS),
         "experiments": EXPERIMENTS,
         "controllers": {label: c.flags for label, c in CONTROLLERS.items()},
         "controller_descriptions": {label: c.description for label, c in CONTROLLERS.items()},
