@@ -28,6 +28,8 @@ constexpr double kMaxClearance_m = 1.0;
 // Swing-foot speeds: the foot of a 0.77 m leg at 5 m/s walking moves at most
 // a few m/s.
 constexpr double kMaxFootSpeed_mps = 10.0;
+// A normal force margin above the robot's weight cannot hold through a step.
+constexpr double kMaxNormalForce_n = 1000.0;
 constexpr double kMaxDuration_s = 100.0;
 constexpr int kMaxStages = 1000;
 constexpr int kMaxIterationsPerStage = 100000;
@@ -113,6 +115,10 @@ std::optional<OptionError> GaitProblemOptions::Validate() const {
     return OptionError{"touchdown_speed_mps", "must be in [0, " +
                                                   FormatShort(kMaxFootSpeed_mps) +
                                                   "] m/s, got " + FormatShort(touchdown_speed_mps)};
+  }
+  if (!(min_normal_force_n >= 0.0 && min_normal_force_n <= kMaxNormalForce_n)) {
+    return OptionError{"min_normal_force_n", "must be in [0, " + FormatShort(kMaxNormalForce_n) +
+                                                 "] N, got " + FormatShort(min_normal_force_n)};
   }
   if (!(min_duration_s > 0.0 && min_duration_s < kMaxDuration_s)) {
     return OptionError{"min_duration_s", "must be in (0, " + FormatShort(kMaxDuration_s) +

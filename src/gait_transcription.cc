@@ -9,6 +9,7 @@
 #include "residuals/friction_cost.h"
 #include "residuals/interpolated_foot_height_constraint.h"
 #include "residuals/joint_rate_constraint.h"
+#include "residuals/normal_force_constraint.h"
 #include "residuals/periodicity_constraint.h"
 #include "residuals/speed_cost.h"
 #include "residuals/swing_foot_height_constraint.h"
@@ -137,6 +138,19 @@ void MakeLanding(const BipedModel& model, const GaitProblemOptions& o, GaitTrans
   }
 }
 
+// The stance foot's normal force margin (an option) at j = 0..N-1, in the
+// foot-height family (the functor's unit, kN, is sized for its weight).
+void MakeNormalForces(const BipedModel& model, const GaitProblemOptions& o,
+                      GaitTranscription* t) {
+  if (o.min_normal_force_n <= 0.0) return;
+  const int n = o.num_intervals;
+  const NormalForceConstraint force(&model, n, o.min_normal_force_n);
+  for (int j = 0; j < n; ++j) {
+    t->constraints.push_back(
+        MakeBlock(kFootHeight, j, force, {QVar(j - 1), QVar(j), QVar(j + 1), TVar()}));
+  }
+}
+
 // The torque box (eq. 23) on u(0..N-1) and T_min <= T <= T_max (eq. 19).
 void MakeVariableBounds(const GaitProblemOptions& o, GaitTranscription* t) {
   const TorqueBounds& tb = o.torque_bounds;
@@ -167,6 +181,7 @@ GaitTranscription TranscribeGaitProblem(const BipedModel& model,
   MakeJointRates(options, &t);
   MakeFootHeights(model, options, &t);
   MakeLanding(model, options, &t);
+  MakeNormalForces(model, options, &t);
   MakeVariableBounds(options, &t);
   return t;
 }

@@ -234,6 +234,8 @@ INSTANTIATE_TEST_SUITE_P(
                      "--landing_slope_mps: must be in (0, 10] m/s"},
         BadInputCase{"optimize_gait", "--touchdown_speed_mps=-1 {outputs}", 2,
                      "--touchdown_speed_mps: must be in [0, 10] m/s"},
+        BadInputCase{"optimize_gait", "--min_normal_force_n=nan {outputs}", 2,
+                     "--min_normal_force_n: must be in [0, 1000] N"},
         // issue: a non-finite perturbation aborted in a Ceres CHECK.
         BadInputCase{"optimize_gait", kPaperFlags + " --perturb_seed=1 --perturb_q_rad=nan {outputs}",
                      2, "--perturb_q_rad: must be in [0, 1] rad"},

@@ -99,6 +99,9 @@ TEST(GaitProblemTest, OptionsAreValidatedNamingTheField) {
   o.touchdown_speed_mps = -0.1;
   EXPECT_EQ(field_of(o), "touchdown_speed_mps");
   o = GaitProblemOptions();
+  o.min_normal_force_n = std::nan("");
+  EXPECT_EQ(field_of(o), "min_normal_force_n");
+  o = GaitProblemOptions();
   o.wr = std::nan("");
   EXPECT_EQ(field_of(o), "wr");
   GuessPerturbation p;

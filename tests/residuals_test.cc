@@ -30,6 +30,7 @@
 #include "residuals/friction_cost.h"
 #include "residuals/interpolated_foot_height_constraint.h"
 #include "residuals/joint_rate_constraint.h"
+#include "residuals/normal_force_constraint.h"
 #include "residuals/penalty.h"
 #include "residuals/periodicity_constraint.h"
 #include "residuals/rhc_interval_residual.h"
@@ -202,6 +203,15 @@ struct TouchdownVelocityCase {
   static Blocks Point(RandomPoint& r) { return r.StencilAndDuration(0.05); }
 };
 
+struct NormalForceCase {
+  using Functor = NormalForceConstraint;
+  static constexpr const char* kName = "NormalForceConstraint";
+  static Functor Make(RandomPoint& r) {
+    return Functor(&DynamicsCase::Model(), kN, r.Uniform(0.0, 50.0));
+  }
+  static Blocks Point(RandomPoint& r) { return r.StencilAndDuration(0.05); }
+};
+
 // A cost term's weight w_j(T) at a random node (eq. 15).
 NodeWeight RandomNodeWeight(RandomPoint& r) {
   return NodeWeight(static_cast<int>(r.Uniform(0, kN)), kN, std::exp(-1.0),
@@ -308,7 +318,8 @@ class FunctorTest : public ::testing::Test {};
 
 using AllFunctors =
     ::testing::Types<DynamicsCase, PeriodicityCase, JointRateCase, BoxCase, SwingFootHeightCase,
-                     InterpolatedFootHeightCase, TouchdownVelocityCase, TorqueCostCase, SpeedCostCase, FrictionCostCase, EndpointCostCase,
+                     InterpolatedFootHeightCase, TouchdownVelocityCase, NormalForceCase,
+                     TorqueCostCase, SpeedCostCase, FrictionCostCase, EndpointCostCase,
                      RhcIntervalCase>;
 TYPED_TEST_SUITE(FunctorTest, AllFunctors);
 
@@ -328,6 +339,8 @@ template <>
 constexpr bool kIsConstraint<InterpolatedFootHeightConstraint> = true;
 template <>
 constexpr bool kIsConstraint<TouchdownVelocityConstraint> = true;
+template <>
+constexpr bool kIsConstraint<NormalForceConstraint> = true;
 
 // Residuals evaluated at a point (double).
 template <typename F>
@@ -567,6 +580,25 @@ TEST(ResidualsTest, TouchdownVelocityIsTheSwingFootsDescent) {
   const Vec5<double> qd = (3 * q - 4 * Vec5<double>(b.data()) + Vec5<double>(a.data())) / (2 * dt);
   EXPECT_NEAR(v, -(model.Jacobian(Point::kSwingFoot, q) * qd)(1), 1e-12);
   EXPECT_EQ(f.lower()[0], 0.2);
+}
+
+// f1v of the inverse dynamics in kN, its bound too.
+TEST(ResidualsTest, NormalForceIsTheVerticalGroundReactionInKilonewtons) {
+  const BipedModel model;
+  RandomPoint r(9);
+  const auto q = r.Q(), qp = r.Near(q, 0.05), qn = r.Near(q, 0.05);
+  const double T = 0.8, dt = T / kN;
+  Vec5<double> qd, qdd;
+  for (int i = 0; i < 5; ++i) {
+    qd(i) = (qn[i] - qp[i]) / (2 * dt);
+    qdd(i) = (qn[i] - 2 * q[i] + qp[i]) / (dt * dt);
+  }
+  const NormalForceConstraint f(&model, kN, 10.0);
+  double v;
+  ASSERT_TRUE(f(qp.data(), q.data(), qn.data(), &T, &v));
+  EXPECT_NEAR(v, model.GroundReaction(Vec5<double>(q.data()), qd, qdd, Vec2<double>(0, 0))(1) / 1e3,
+              1e-12);
+  EXPECT_EQ(f.lower()[0], 0.01);
 }
 
 TEST(ResidualsTest, PenaltyIsTheAugmentedLagrangian) {

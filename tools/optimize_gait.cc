@@ -59,6 +59,9 @@ DEFINE_double(landing_slope_mps, 0.0,
 DEFINE_double(touchdown_speed_mps, 0.0,
               "least downward speed of the swing foot at touchdown (node N), m/s, in [0, 10]; "
               "0: no bound");
+DEFINE_double(min_normal_force_n, 0.0,
+              "least normal force f1v on the stance foot at the nodes 0..N-1, N, in [0, 1000]; "
+              "0: no bound (f1v > 0 is checked anyway)");
 DEFINE_double(T_min_s, 0.2, "lower bound of the step duration T, s, in (0, 100)");
 DEFINE_double(T_max_s, 3.0, "upper bound of the step duration T, s, in (T_min, 100]");
 
@@ -112,6 +115,7 @@ const char* FlagOfField(const std::string& field) {
       {"clearance_m", "clearance_m"},
       {"landing_height_m", "landing_height_m"}, {"landing_slope_mps", "landing_slope_mps"},
       {"touchdown_speed_mps", "touchdown_speed_mps"},
+      {"min_normal_force_n", "min_normal_force_n"},
       {"min_duration_s", "T_min_s"}, {"max_duration_s", "T_max_s"}, {"initial_rho", "initial_rho_scale"},
       {"rho_growth", "rho_growth"},  {"max_stages", "max_stages"},
       {"max_iterations_per_stage", "max_iterations"}, {"num_threads", "num_threads"},
@@ -135,6 +139,7 @@ GaitProblemOptions OptionsFromFlags(const BipedModel& model) {
   o.landing_height_m = FLAGS_landing_height_m;
   o.landing_slope_mps = FLAGS_landing_slope_mps;
   o.touchdown_speed_mps = FLAGS_touchdown_speed_mps;
+  o.min_normal_force_n = FLAGS_min_normal_force_n;
   o.min_duration_s = FLAGS_T_min_s;
   o.max_duration_s = FLAGS_T_max_s;
   const std::vector<double> x_min = ParseListFlag("x_min", FLAGS_x_min, 2 * kNumJoints);
@@ -263,6 +268,9 @@ int Run() {
     }
     if (options.touchdown_speed_mps > 0.0) {
       gait.SetHeader("touchdown_speed_mps", FormatDouble(options.touchdown_speed_mps));
+    }
+    if (options.min_normal_force_n > 0.0) {
+      gait.SetHeader("min_normal_force_n", FormatDouble(options.min_normal_force_n));
     }
     gait.SetHeader("dynamics_defect_nm", FormatDouble(v.dynamics_nm()));
     gait.SetHeader("periodicity_error", FormatDouble(v.periodicity()));

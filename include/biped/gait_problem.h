@@ -73,6 +73,9 @@ struct GaitProblemOptions {
   // The swing foot's downward speed at touchdown (node N) at least this;
   // 0: no bound (TouchdownVelocityConstraint).
   double touchdown_speed_mps = 0.0;
+  // The stance foot's normal force f1v(j) >= this at j = 0..N-1; 0: no
+  // bound (NormalForceConstraint; PhysicalValidity checks f1v > 0 anyway).
+  double min_normal_force_n = 0.0;
   double min_duration_s = 0.2;     // eq. 19 (T > 0) as a box
   double max_duration_s = 3.0;
 

@@ -2,7 +2,7 @@
 """optimize_gait over a grid of N and vd on one or more flagfiles (the literal
 problem data/paper_gait.flags and the experiments' data/experiment_gait.flags
 by default): one line per run with whether it converged (exit 0: every
-tolerance met, the contact checks hold), J1, the continuation's stages and
+tolerance met, the contact checks hold; else which failed), J1, the continuation's stages and
 iterations, the solve's wall time, the swing foot's lowest point on the
 interpolant (1 ms) and its vertical velocity at touchdown; then the runs that
 failed.
@@ -54,7 +54,9 @@ def solve(optimize_gait, flagfile, n, vd):
     done = subprocess.run(args, capture_output=True, text=True, cwd=ROOT)
     if done.returncode == 2:
         raise ExperimentError(f"{' '.join(args)}: {done.stderr.strip()}")
-    row = {"exit": done.returncode}
+    row = {"exit": done.returncode,
+           "why": "tolerances" if "tolerances not met" in done.stderr else
+                  "contact" if "contact assumption" in done.stderr else ""}
     for key, pattern in PATTERNS.items():
         match = re.search(pattern, done.stdout, re.MULTILINE)
         row[key] = match.group(1) if match else "-"
@@ -100,7 +102,7 @@ def main():
                 sys.exit(1)
             converged = r["exit"] == 0
             if not converged:
-                failed.append(f"{flagfile} N={n} vd={vd:g} (exit {r['exit']})")
+                failed.append(f"{flagfile} N={n} vd={vd:g} (exit {r['exit']}: {r['why']})")
             j1 = f"{float(r['J1']):.6f}" if r["J1"] != "-" else "-"
             print(f"{flagfile:<28} {n:>4} {vd:>4g} {'yes' if converged else 'NO':>9} {j1:>10} "
                   f"{r['stages']:>6} {r['iterations']:>10} {r['time_s']:>7} "
