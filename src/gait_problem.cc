@@ -252,6 +252,21 @@ void GaitProblem::InitializeByInterpolation() {
   ProjectIntoBounds();
 }
 
+void GaitProblem::InitializeFromGait(const Gait& gait) {
+  const int n = options_.num_intervals;
+  duration_ = std::clamp(gait.T, options_.min_duration_s, options_.max_duration_s);
+  const double dt = duration_ / n;
+  for (int j = 1; j < n; ++j) {
+    const GaitState s = InterpolateGait(gait, j * gait.T / n);
+    Eigen::Map<Vec5<double>>(Q(j)) = s.q;
+    Eigen::Map<Vec5<double>>(U(j)) = s.u;
+  }
+  const GaitState start = InterpolateGait(gait, 0.0);
+  Eigen::Map<Vec5<double>>(U(0)) = start.u;
+  Eigen::Map<Vec5<double>>(Q(-1)) = ToVec5(Q(1)) - 2.0 * dt * start.qd;
+  ProjectIntoBounds();
+}
+
 void GaitProblem::PerturbGuess(const GuessPerturbation& perturbation) {
   const std::optional<OptionError> invalid = perturbation.Validate();
   CHECK(!invalid) << invalid->field << ": " << invalid->message;

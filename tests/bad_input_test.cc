@@ -234,6 +234,8 @@ INSTANTIATE_TEST_SUITE_P(
                      "--landing_slope_mps: must be in (0, 10] m/s"},
         BadInputCase{"optimize_gait", "--touchdown_speed_mps=-1 {outputs}", 2,
                      "--touchdown_speed_mps: must be in [0, 10] m/s"},
+        BadInputCase{"optimize_gait", "--coarse_start_N=50 {outputs}", 2,
+                     "--coarse_start_N: must be 0 or even, >= 4 and below --N = 50"},
         BadInputCase{"optimize_gait", "--min_normal_force_n=nan {outputs}", 2,
                      "--min_normal_force_n: must be in [0, 1000] N"},
         // issue: a non-finite perturbation aborted in a Ceres CHECK.

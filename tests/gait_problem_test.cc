@@ -40,6 +40,34 @@ TEST(GaitProblemTest, SolvesThePaperProblemFromTheInterpolation) {
   EXPECT_NEAR(problem.StepLength() / problem.duration_s(), 0.5, 0.05);
 }
 
+// A guess from a gait on the same grid is that gait's variables (the
+// interpolant passes through the nodes; eq. 13 gives back the ghost node), and
+// from a coarser grid the solve converges (README, "Robustness").
+TEST(GaitProblemTest, StartsFromAnotherGridsGait) {
+  const BipedModel model;
+  GaitProblemOptions o;
+  o.num_intervals = 10;
+  GaitProblem solved(model, o);
+  ASSERT_TRUE(solved.Solve().converged);
+  GaitProblem again(model, o);
+  again.InitializeFromGait(solved.ToGait());
+  const GaitVariables a = solved.Variables(), b = again.Variables();
+  // Up to the q box's tolerance: the solution may leave the box by that
+  // much (a penalty), the guess is projected into it.
+  for (size_t j = 0; j < a.q.size(); ++j) {
+    EXPECT_LE((a.q[j] - b.q[j]).cwiseAbs().maxCoeff(), o.inequality_tolerance)
+        << "q(" << int(j) - 1 << ")";
+  }
+  for (size_t j = 0; j < a.u.size(); ++j) {
+    EXPECT_LT((a.u[j] - b.u[j]).cwiseAbs().maxCoeff(), 1e-9) << "u(" << j << ")";
+  }
+  EXPECT_EQ(a.duration_s, b.duration_s);
+  o.num_intervals = 20;
+  GaitProblem finer(model, o);
+  finer.InitializeFromGait(solved.ToGait());
+  ExpectSolvedToTolerances(finer, finer.Solve());
+}
+
 TEST(GaitProblemTest, ConvergesFromPerturbedGuessesToTheSameCost) {
   const BipedModel model;
   std::vector<double> costs;

@@ -78,6 +78,9 @@ DEFINE_string(linear_solver, "sparse_schur",
 DEFINE_string(sparse_library, "suite_sparse",
               "sparse backend: suite_sparse, cx_sparse, eigen_sparse");
 DEFINE_int32(num_threads, 1, "threads for Ceres, in [1, 256]");
+DEFINE_int32(coarse_start_N, 0,
+             "if > 0, start from the solution of the same problem on this coarser grid (even, "
+             ">= 4, < N), interpolated; 0: from the plain interpolation");
 DEFINE_int32(perturb_seed, -1,
              "if >= 0, perturb the interpolated initial guess with this random seed");
 DEFINE_double(perturb_q_rad, 0.05, "perturbation of every q(j) (uniform, +- rad), in [0, 1]");
@@ -207,7 +210,26 @@ int Run() {
   if (const std::optional<OptionError> error = perturbation.Validate()) {
     tools::FlagError(FlagOfField(error->field), error->message);
   }
+  if (FLAGS_coarse_start_N != 0 &&
+      (FLAGS_coarse_start_N < 4 || FLAGS_coarse_start_N % 2 != 0 ||
+       FLAGS_coarse_start_N >= options.num_intervals)) {
+    tools::FlagError("coarse_start_N", "must be 0 or even, >= 4 and below --N = " +
+                                           std::to_string(options.num_intervals) + ", got " +
+                                           std::to_string(FLAGS_coarse_start_N));
+  }
   GaitProblem problem(model, options);
+  if (FLAGS_coarse_start_N > 0) {
+    GaitProblemOptions coarse_options = options;
+    coarse_options.num_intervals = FLAGS_coarse_start_N;
+    GaitProblem coarse(model, coarse_options);
+    const GaitSolveResult coarse_result = coarse.Solve();
+    std::printf("coarse start: N = %d, %s, J1 = %.10f, stages = %zu, iterations = %d, "
+                "wall time = %.4f s\n",
+                FLAGS_coarse_start_N, coarse_result.converged ? "converged" : "NOT converged",
+                coarse.CostJ1(), coarse_result.stages.size(), coarse_result.total_iterations,
+                coarse_result.wall_time_s);
+    problem.InitializeFromGait(coarse.ToGait());
+  }
   if (FLAGS_perturb_seed >= 0) {
     problem.PerturbGuess(perturbation);
   }

@@ -189,6 +189,11 @@ class GaitProblem {
   // The initial guess the paper's problem starts from: q(j) interpolated
   // linearly from R qf to qf, T = step length / vd, u = 0.
   void InitializeByInterpolation();
+  // The guess from another grid's solution (a coarser N, say): q(j) and u(j)
+  // from the gait's interpolant (InterpolateGait) at this grid's node times,
+  // q(-1) from q(1) and qd(0) by eq. 13, T the gait's; q(0) and q(N) stay
+  // the constants R qf and qf.
+  void InitializeFromGait(const Gait& gait);
   // Adds uniform noise to the current guess, projected into the bounds.  The
   // perturbation must be valid (CHECK).
   void PerturbGuess(const GuessPerturbation& perturbation);

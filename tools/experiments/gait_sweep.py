@@ -31,8 +31,8 @@ DEFAULT_FLAGFILES = "data/paper_gait.flags,data/experiment_gait.flags"
 PATTERNS = {
     "J1": r"^J1 = (\S+)$",
     "stages": r"^stages = (\d+),",
-    "iterations": r"iterations = (\d+),",
-    "time_s": r"wall time = (\S+) s$",
+    "iterations": r"^stages = \d+, iterations = (\d+),",
+    "time_s": r"^stages = .*, wall time = (\S+) s$",
     "lowest_m": r"lowest on the interpolant \(1 ms\)\s+(\S+) m",
     "touchdown_vy": r"vertical velocity at touchdown\s+(\S+) m/s",
 }
@@ -48,9 +48,11 @@ def int_list(flag, text):
     return values
 
 
-def solve(optimize_gait, flagfile, n, vd):
+def solve(optimize_gait, flagfile, n, vd, coarse_n):
     """One optimize_gait run: {"exit", and the PATTERNS it printed}."""
     args = [optimize_gait, f"--flagfile={flagfile}", f"--N={n}", f"--vd={vd:g}"]
+    if 0 < coarse_n < n:
+        args.append(f"--coarse_start_N={coarse_n}")
     done = subprocess.run(args, capture_output=True, text=True, cwd=ROOT)
     if done.returncode == 2:
         raise ExperimentError(f"{' '.join(args)}: {done.stderr.strip()}")
@@ -72,6 +74,10 @@ def main():
     parser.add_argument("--flagfile", default=DEFAULT_FLAGFILES,
                         help="optimize_gait flagfiles (comma-separated, relative to the "
                              "repository)")
+    parser.add_argument("--coarse_start_N", type=int, default=0,
+                        help="optimize_gait --coarse_start_N for every N above it (stages, "
+                             "iterations and time are then the final solve's, without the "
+                             "coarse one; 0: off)")
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
                         help="solves at a time")
     parser.add_argument("--build_dir", default=os.path.join(ROOT, "build"))
@@ -83,6 +89,8 @@ def main():
         if not os.path.isfile(os.path.join(ROOT, flagfile)):
             cli.flag_error("flagfile", f"{flagfile}: no such file")
     cli.at_least_one("jobs", args.jobs)
+    if args.coarse_start_N != 0 and (args.coarse_start_N < 4 or args.coarse_start_N % 2):
+        cli.flag_error("coarse_start_N", "must be 0 or even and >= 4")
     try:
         optimize_gait = tool_path(args.build_dir, "optimize_gait")
     except ExperimentError as error:
@@ -93,7 +101,8 @@ def main():
           f"{'iterations':>10} {'time s':>7} {'lowest m':>10} {'vy_td m/s':>9}")
     failed = []
     with concurrent.futures.ThreadPoolExecutor(args.jobs) as pool:
-        futures = [pool.submit(solve, optimize_gait, *case) for case in cases]
+        futures = [pool.submit(solve, optimize_gait, *case, args.coarse_start_N)
+                   for case in cases]
         for (flagfile, n, vd), future in zip(cases, futures):
             try:
                 r = future.result()
