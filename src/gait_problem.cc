@@ -25,6 +25,11 @@ constexpr int kMaxIntervals = 2000;
 constexpr double kMaxSpeed_mps = 5.0;
 // Clearances above the leg's length (0.77 m) cannot be met.
 constexpr double kMaxClearance_m = 1.0;
+// Swing-foot speeds: the foot of a 0.77 m leg at 5 m/s walking moves at most
+// a few m/s.
+constexpr double kMaxFootSpeed_mps = 10.0;
+// A normal force margin above the robot's weight cannot hold through a step.
+constexpr double kMaxNormalForce_n = 1000.0;
 constexpr double kMaxDuration_s = 100.0;
 constexpr int kMaxStages = 1000;
 constexpr int kMaxIterationsPerStage = 100000;
@@ -86,12 +91,34 @@ std::optional<OptionError> GaitProblemOptions::Validate() const {
   if (!qf.allFinite() || !sb.Contains(qf, Vec5<double>::Zero())) {
     return OptionError{"qf", "is outside the q box"};
   }
-  for (const auto& [field, h] : {std::pair<const char*, double>{"clearance_m", clearance_m},
-                                 {"landing_clearance_m", landing_clearance_m}}) {
-    if (!(h >= 0.0 && h <= kMaxClearance_m)) {
-      return OptionError{field, "must be in [0, " + FormatShort(kMaxClearance_m) + "] m, got " +
-                                    FormatShort(h)};
-    }
+  if (!(clearance_m >= 0.0 && clearance_m <= kMaxClearance_m)) {
+    return OptionError{"clearance_m", "must be in [0, " + FormatShort(kMaxClearance_m) +
+                                          "] m, got " + FormatShort(clearance_m)};
+  }
+  if (!(landing_height_m >= 0.0 && landing_height_m <= kMaxClearance_m)) {
+    return OptionError{"landing_height_m", "must be in [0, " + FormatShort(kMaxClearance_m) +
+                                               "] m, got " + FormatShort(landing_height_m)};
+  }
+  if (landing_height_m > 0.0 && !clearance_on_interpolant) {
+    return OptionError{"landing_height_m",
+                       "is a height on the interpolant: needs clearance_on_interpolant"};
+  }
+  if (!(landing_slope_mps >= 0.0 && landing_slope_mps <= kMaxFootSpeed_mps) ||
+      (landing_height_m > 0.0 && landing_slope_mps == 0.0)) {
+    return OptionError{"landing_slope_mps",
+                       std::string("must be in ") + (landing_height_m > 0.0 ? "(" : "[") +
+                           "0, " + FormatShort(kMaxFootSpeed_mps) + "] m/s" +
+                           (landing_height_m > 0.0 ? " with a landing height" : "") +
+                           ", got " + FormatShort(landing_slope_mps)};
+  }
+  if (!(touchdown_speed_mps >= 0.0 && touchdown_speed_mps <= kMaxFootSpeed_mps)) {
+    return OptionError{"touchdown_speed_mps", "must be in [0, " +
+                                                  FormatShort(kMaxFootSpeed_mps) +
+                                                  "] m/s, got " + FormatShort(touchdown_speed_mps)};
+  }
+  if (!(min_normal_force_n >= 0.0 && min_normal_force_n <= kMaxNormalForce_n)) {
+    return OptionError{"min_normal_force_n", "must be in [0, " + FormatShort(kMaxNormalForce_n) +
+                                                 "] N, got " + FormatShort(min_normal_force_n)};
   }
   if (!(min_duration_s > 0.0 && min_duration_s < kMaxDuration_s)) {
     return OptionError{"min_duration_s", "must be in (0, " + FormatShort(kMaxDuration_s) +
@@ -153,9 +180,7 @@ std::optional<OptionError> GuessPerturbation::Validate() const {
 }
 
 double MinimumFootHeight(const GaitProblemOptions& o, int j) {
-  const int n = o.num_intervals;
-  if (j == n / 2) return std::max(o.clearance_m, o.landing_clearance_m);
-  return j > n / 2 ? o.landing_clearance_m : 0.0;
+  return j == o.num_intervals / 2 ? o.clearance_m : 0.0;
 }
 
 const char* FamilyName(int family) {
@@ -224,6 +249,21 @@ void GaitProblem::InitializeByInterpolation() {
   for (auto& u : u_) u.fill(0.0);
   duration_ = std::clamp(StepLength() / options_.vd_mps, options_.min_duration_s,
                          options_.max_duration_s);
+  ProjectIntoBounds();
+}
+
+void GaitProblem::InitializeFromGait(const Gait& gait) {
+  const int n = options_.num_intervals;
+  duration_ = std::clamp(gait.T, options_.min_duration_s, options_.max_duration_s);
+  const double dt = duration_ / n;
+  for (int j = 1; j < n; ++j) {
+    const GaitState s = InterpolateGait(gait, j * gait.T / n);
+    Eigen::Map<Vec5<double>>(Q(j)) = s.q;
+    Eigen::Map<Vec5<double>>(U(j)) = s.u;
+  }
+  const GaitState start = InterpolateGait(gait, 0.0);
+  Eigen::Map<Vec5<double>>(U(0)) = start.u;
+  Eigen::Map<Vec5<double>>(Q(-1)) = ToVec5(Q(1)) - 2.0 * dt * start.qd;
   ProjectIntoBounds();
 }
 

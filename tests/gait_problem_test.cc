@@ -40,6 +40,34 @@ TEST(GaitProblemTest, SolvesThePaperProblemFromTheInterpolation) {
   EXPECT_NEAR(problem.StepLength() / problem.duration_s(), 0.5, 0.05);
 }
 
+// A guess from a gait on the same grid is that gait's variables (the
+// interpolant passes through the nodes; eq. 13 gives back the ghost node), and
+// from a coarser grid the solve converges (README, "Robustness").
+TEST(GaitProblemTest, StartsFromAnotherGridsGait) {
+  const BipedModel model;
+  GaitProblemOptions o;
+  o.num_intervals = 10;
+  GaitProblem solved(model, o);
+  ASSERT_TRUE(solved.Solve().converged);
+  GaitProblem again(model, o);
+  again.InitializeFromGait(solved.ToGait());
+  const GaitVariables a = solved.Variables(), b = again.Variables();
+  // Up to the q box's tolerance: the solution may leave the box by that
+  // much (a penalty), the guess is projected into it.
+  for (size_t j = 0; j < a.q.size(); ++j) {
+    EXPECT_LE((a.q[j] - b.q[j]).cwiseAbs().maxCoeff(), o.inequality_tolerance)
+        << "q(" << int(j) - 1 << ")";
+  }
+  for (size_t j = 0; j < a.u.size(); ++j) {
+    EXPECT_LT((a.u[j] - b.u[j]).cwiseAbs().maxCoeff(), 1e-9) << "u(" << j << ")";
+  }
+  EXPECT_EQ(a.duration_s, b.duration_s);
+  o.num_intervals = 20;
+  GaitProblem finer(model, o);
+  finer.InitializeFromGait(solved.ToGait());
+  ExpectSolvedToTolerances(finer, finer.Solve());
+}
+
 TEST(GaitProblemTest, ConvergesFromPerturbedGuessesToTheSameCost) {
   const BipedModel model;
   std::vector<double> costs;
@@ -87,8 +115,20 @@ TEST(GaitProblemTest, OptionsAreValidatedNamingTheField) {
   EXPECT_EQ(field_of(o), "q_min");
   EXPECT_NE(o.Validate()->message.find("q_min(3)"), std::string::npos);
   o = GaitProblemOptions();
-  o.landing_clearance_m = std::numeric_limits<double>::infinity();
-  EXPECT_EQ(field_of(o), "landing_clearance_m");
+  o.landing_height_m = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(field_of(o), "landing_height_m");
+  o = GaitProblemOptions();
+  o.landing_height_m = 0.005;  // a height on the interpolant, which is off
+  EXPECT_EQ(field_of(o), "landing_height_m");
+  o.clearance_on_interpolant = true;  // and without a slope
+  EXPECT_EQ(field_of(o), "landing_slope_mps");
+  o.landing_slope_mps = 0.2;
+  EXPECT_FALSE(o.Validate());
+  o.touchdown_speed_mps = -0.1;
+  EXPECT_EQ(field_of(o), "touchdown_speed_mps");
+  o = GaitProblemOptions();
+  o.min_normal_force_n = std::nan("");
+  EXPECT_EQ(field_of(o), "min_normal_force_n");
   o = GaitProblemOptions();
   o.wr = std::nan("");
   EXPECT_EQ(field_of(o), "wr");

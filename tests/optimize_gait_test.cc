@@ -1,10 +1,14 @@
 // optimize_gait's command-line contract.
+#include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <ostream>
 #include <string>
+#include <utility>
 
 #include "biped/gait.h"
+#include "biped/model.h"
 #include "gtest/gtest.h"
 #include "tool_runner.h"
 
@@ -38,6 +42,81 @@ TEST(OptimizeGaitTest, UnmetTolerancesExitOneAndWriteNothing) {
   EXPECT_NE(r.out.find("dynamics eq. 18"), std::string::npos);  // the violations
   EXPECT_NE(r.err.find("tolerances not met"), std::string::npos);
   EXPECT_FALSE(testing::FileExists(out));
+}
+
+// The experiments' problem (data/experiment_gait.flags) means the same at
+// every N: its landing is stated in continuous time (README, "The
+// experiments' gait").  At N = 50 and 100: J1 within 1 % of each other, the
+// swing foot never below the ground on the interpolant at 1 ms resolution,
+// and a transversal touchdown at the flagfile's speed.  (N = 200 takes
+// longer: tools/experiments/gait_sweep.py.)
+TEST(OptimizeGaitTest, ExperimentsLandingIsTheSameAtEveryN) {
+  const std::string flags =
+      "--flagfile=" + std::string(BIPED_SOURCE_DIR) + "/data/experiment_gait.flags";
+  const BipedModel model;
+  double cost[2];
+  const int grids[2] = {50, 100};
+  for (int k = 0; k < 2; ++k) {
+    const std::string out =
+        ::testing::TempDir() + "/optimize_gait_n" + std::to_string(grids[k]) + ".csv";
+    std::remove(out.c_str());
+    const auto r = RunTool("optimize_gait",
+                           flags + " --N=" + std::to_string(grids[k]) + " --out=" + out);
+    ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+    Gait gait;
+    std::string error;
+    ASSERT_TRUE(ReadGaitFile(out, &gait, &error)) << error;
+    cost[k] = gait.cost;
+    const LowestSwingFootBetweenNodes lowest =
+        FindLowestSwingFootOnInterpolant(model, gait, 1e-3);
+    EXPECT_GT(lowest.height_m, -1e-6) << "N = " << grids[k] << ", t = " << lowest.t_s;
+    // The landing profile min(5 mm, 0.2 m/s (T - t)) holds between the nodes
+    // too, up to the samples' spacing (dt / 4 at most 4.3 ms here).
+    for (double t = 0.5 * gait.T; t < gait.T; t += 1e-3) {
+      const double height = model.Position(Point::kSwingFoot, InterpolateGait(gait, t).q)(1);
+      EXPECT_GT(height, std::min(0.005, 0.2 * (gait.T - t)) - 1e-4)
+          << "N = " << grids[k] << ", t = " << t;
+    }
+    EXPECT_LE(TouchdownVerticalVelocity(model, gait), -0.2 + 1e-8) << "N = " << grids[k];
+    std::remove(out.c_str());
+  }
+  EXPECT_LT(std::abs(cost[1] - cost[0]), 0.01 * cost[0]) << cost[0] << " " << cost[1];
+}
+
+// The committed gaits are what their flagfiles make (the header's keys, J1
+// and the columns), so that data/ and the report's gaits agree.
+TEST(OptimizeGaitTest, CommittedGaitsReproduceFromTheirFlagfiles) {
+  const std::string data = std::string(BIPED_SOURCE_DIR) + "/data/";
+  for (const auto& [flagfile, committed] :
+       {std::pair<std::string, std::string>{"paper_gait.flags", "gait_vd0.5.csv"},
+        {"experiment_gait.flags", "gait_vd0.5_experiment.csv"}}) {
+    const std::string out = ::testing::TempDir() + "/optimize_gait_" + committed;
+    std::remove(out.c_str());
+    const auto r = RunTool("optimize_gait", "--flagfile=" + data + flagfile + " --out=" + out);
+    ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+    Gait made, kept;
+    std::string error;
+    ASSERT_TRUE(ReadGaitFile(out, &made, &error)) << error;
+    ASSERT_TRUE(ReadGaitFile(data + committed, &kept, &error)) << error;
+    ASSERT_EQ(made.header.size(), kept.header.size()) << flagfile;
+    for (size_t k = 0; k < made.header.size(); ++k) {
+      EXPECT_EQ(made.header[k].first, kept.header[k].first) << flagfile;
+    }
+    EXPECT_NEAR(made.cost, kept.cost, 1e-9 * kept.cost) << flagfile;
+    ASSERT_EQ(made.nodes.size(), kept.nodes.size());
+    double largest = 0.0;
+    for (size_t j = 0; j < made.nodes.size(); ++j) {
+      const GaitNode &a = made.nodes[j], &b = kept.nodes[j];
+      largest = std::max({largest, std::abs(a.t - b.t), (a.q - b.q).cwiseAbs().maxCoeff(),
+                          (a.qd - b.qd).cwiseAbs().maxCoeff(),
+                          (a.qdd - b.qdd).cwiseAbs().maxCoeff(),
+                          (a.u - b.u).cwiseAbs().maxCoeff()});
+    }
+    // The same build reproduces them exactly; another compiler's round-off
+    // moves the solution by far less than the tolerances.
+    EXPECT_LT(largest, 1e-6) << flagfile;
+    std::remove(out.c_str());
+  }
 }
 
 }  // namespace

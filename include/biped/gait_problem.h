@@ -13,6 +13,8 @@
 //        x(0) = Delta(x(N))                            eq. 21  } Lagrangian
 //        qd_min <= qd(j) <= qd_max                     eq. 22  } penalties,
 //        p2v(N/2) >= 0.05, p2v(j) >= 0                 eq. 24  } continuation
+//        (options: p2v on the interpolant, touchdown          }
+//        speed, f1v margin; GaitProblemOptions)               }
 //        q_min <= q(j) <= q_max                        eq. 22  }
 //        u_min <= u <= u_max, T_min <= T <= T_max      eq. 19, 23: Ceres bounds
 //
@@ -60,9 +62,20 @@ struct GaitProblemOptions {
   // Pre-impact posture q(N) in relative coordinates (eq. 20).
   Vec5<double> qf = PaperPreImpactPosture(BipedModel());
   double clearance_m = 0.05;       // eq. 24 at N/2
-  // The swing foot's least height at the nodes of the landing half,
-  // N/2 < j < N (0 at the nodes before; README, "the landing clearance").
-  double landing_clearance_m = 0.0;
+  // The experiments' landing, stated in continuous time (README, "The
+  // experiments' gait"; all off by default, the literal problem):
+  // the swing foot above the ground also between the nodes, on the gait
+  // file's interpolant (InterpolatedFootHeightConstraint), and in the
+  // landing half at least min(landing_height_m, landing_slope_mps (T - t)).
+  bool clearance_on_interpolant = false;
+  double landing_height_m = 0.0;   // needs clearance_on_interpolant
+  double landing_slope_mps = 0.0;  // > 0 if landing_height_m > 0
+  // The swing foot's downward speed at touchdown (node N) at least this;
+  // 0: no bound (TouchdownVelocityConstraint).
+  double touchdown_speed_mps = 0.0;
+  // The stance foot's normal force f1v(j) >= this at j = 0..N-1; 0: no
+  // bound (NormalForceConstraint; PhysicalValidity checks f1v > 0 anyway).
+  double min_normal_force_n = 0.0;
   double min_duration_s = 0.2;     // eq. 19 (T > 0) as a box
   double max_duration_s = 3.0;
 
@@ -107,7 +120,7 @@ struct GuessPerturbation {
 };
 
 // Least swing-foot height at interior node j, 0 < j < N: eq. 24's clearance
-// at N/2, the landing clearance after it, 0 before (docs/conventions.md).
+// at N/2, 0 at the others (docs/conventions.md).
 double MinimumFootHeight(const GaitProblemOptions& options, int j);
 
 // Largest constraint violations of the current variables, per family (in its
@@ -176,6 +189,11 @@ class GaitProblem {
   // The initial guess the paper's problem starts from: q(j) interpolated
   // linearly from R qf to qf, T = step length / vd, u = 0.
   void InitializeByInterpolation();
+  // The guess from another grid's solution (a coarser N, say): q(j) and u(j)
+  // from the gait's interpolant (InterpolateGait) at this grid's node times,
+  // q(-1) from q(1) and qd(0) by eq. 13, T the gait's; q(0) and q(N) stay
+  // the constants R qf and qf.
+  void InitializeFromGait(const Gait& gait);
   // Adds uniform noise to the current guess, projected into the bounds.  The
   // perturbation must be valid (CHECK).
   void PerturbGuess(const GuessPerturbation& perturbation);
