@@ -252,10 +252,14 @@ void GaitProblem::InitializeByInterpolation() {
   ProjectIntoBounds();
 }
 
-void GaitProblem::InitializeFromGait(const Gait& gait) {
+void GaitProblem::InitializeFromGait(const Gait& gait) { InitializeFromGait(gait, gait.T); }
+
+void GaitProblem::InitializeFromGait(const Gait& gait, double duration_s) {
+  CHECK(duration_s > 0.0) << "duration " << duration_s;
   const int n = options_.num_intervals;
-  duration_ = std::clamp(gait.T, options_.min_duration_s, options_.max_duration_s);
-  const double dt = duration_ / n;
+  duration_ = std::clamp(duration_s, options_.min_duration_s, options_.max_duration_s);
+  // The gait's rates at equal phase: d/dt scales by gait.T / duration_s.
+  const double dt = duration_ / n * (gait.T / duration_s);
   for (int j = 1; j < n; ++j) {
     const GaitState s = InterpolateGait(gait, j * gait.T / n);
     Eigen::Map<Vec5<double>>(Q(j)) = s.q;

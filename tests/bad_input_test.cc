@@ -238,6 +238,18 @@ INSTANTIATE_TEST_SUITE_P(
                      "--coarse_start_N: must be 0 or even, >= 4 and below --N = 50"},
         BadInputCase{"optimize_gait", "--min_normal_force_n=nan {outputs}", 2,
                      "--min_normal_force_n: must be in [0, 1000] N"},
+        // --init_gait: the gait file as simulate's --gait reads it.
+        BadInputCase{"optimize_gait", "--init_gait=/no/such/gait.csv {outputs}", 2,
+                     "--init_gait: /no/such/gait.csv:0: cannot open"},
+        BadInputCase{"optimize_gait", "--init_gait={dir} {outputs}", 2,
+                     "--init_gait: {dir}:0: is a directory"},
+        BadInputCase{"optimize_gait", "--init_gait={dir}/big.csv {outputs}", 2,
+                     "--init_gait: {dir}/big.csv:*: column 'u1': 1e+308 is beyond",
+                     {{"big.csv", GaitWithCell(1, 16, "1e308")}}},
+        BadInputCase{"optimize_gait", "--init_gait={gait} --coarse_start_N=20 {outputs}", 2,
+                     "--init_gait: excludes --coarse_start_N"},
+        BadInputCase{"optimize_gait", "--init_gait={gait} --init_gait_duration=half {outputs}", 2,
+                     "--init_gait_duration: must be 'gait' or 'scaled', got 'half'"},
         // issue: a non-finite perturbation aborted in a Ceres CHECK.
         BadInputCase{"optimize_gait", kPaperFlags + " --perturb_seed=1 --perturb_q_rad=nan {outputs}",
                      2, "--perturb_q_rad: must be in [0, 1] rad"},

@@ -85,6 +85,45 @@ TEST(OptimizeGaitTest, ExperimentsLandingIsTheSameAtEveryN) {
 
 // The committed gaits are what their flagfiles make (the header's keys, J1
 // and the columns), so that data/ and the report's gaits agree.
+// Continuation in vd (tools/experiments/gait_library.py): started from the
+// committed library's vd = 0.5 gait with T scaled by the speeds' ratio, the
+// vd = 0.55 solve reaches the cold start's J1 (measured: 6e-9 relative).  A
+// feasible start is not an optimum: the neighbour's gait meets every
+// constraint at any vd (vd enters only the cost), so a solve that stopped at
+// the first feasible iterate would keep its J1 (0.1806, 15 % below the
+// optimum's 0.2130).
+TEST(OptimizeGaitTest, WarmStartFromANeighbourReachesTheColdStartsJ1) {
+  const std::string flags = "--flagfile=" + std::string(BIPED_SOURCE_DIR) +
+                            "/data/experiment_gait.flags --vd=0.55";
+  const std::string init =
+      std::string(BIPED_SOURCE_DIR) + "/data/gait_library/gait_vd0.50.csv";
+  double cost[2];
+  for (int k = 0; k < 2; ++k) {
+    const std::string out = ::testing::TempDir() + "/optimize_gait_warm" + std::to_string(k) +
+                            ".csv";
+    std::remove(out.c_str());
+    const auto r = RunTool("optimize_gait",
+                           flags + (k == 1 ? " --init_gait=" + init +
+                                                 " --init_gait_duration=scaled"
+                                           : std::string()) +
+                               " --out=" + out);
+    ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+    if (k == 1) {
+      EXPECT_NE(r.out.find("start from " + init), std::string::npos) << r.out;
+    }
+    Gait gait;
+    std::string error;
+    ASSERT_TRUE(ReadGaitFile(out, &gait, &error)) << error;
+    cost[k] = gait.cost;
+    std::remove(out.c_str());
+  }
+  EXPECT_NEAR(cost[1], cost[0], 1e-6 * cost[0]);
+  Gait start;
+  std::string error;
+  ASSERT_TRUE(ReadGaitFile(init, &start, &error)) << error;
+  EXPECT_GT(cost[1], 1.1 * start.cost);  // it moved off the feasible start
+}
+
 TEST(OptimizeGaitTest, CommittedGaitsReproduceFromTheirFlagfiles) {
   const std::string data = std::string(BIPED_SOURCE_DIR) + "/data/";
   for (const auto& [flagfile, committed] :

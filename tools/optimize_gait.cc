@@ -81,6 +81,13 @@ DEFINE_int32(num_threads, 1, "threads for Ceres, in [1, 256]");
 DEFINE_int32(coarse_start_N, 0,
              "if > 0, start from the solution of the same problem on this coarser grid (even, "
              ">= 4, < N), interpolated; 0: from the plain interpolation");
+DEFINE_string(init_gait, "",
+              "if set, start from this gait file (docs/conventions.md; a neighbouring "
+              "speed's solution, say), interpolated at equal phase onto this grid; "
+              "excludes --coarse_start_N");
+DEFINE_string(init_gait_duration, "scaled",
+              "T of the --init_gait start: 'gait' (the file's T) or 'scaled' (the file's T "
+              "times its vd / --vd)");
 DEFINE_int32(perturb_seed, -1,
              "if >= 0, perturb the interpolated initial guess with this random seed");
 DEFINE_double(perturb_q_rad, 0.05, "perturbation of every q(j) (uniform, +- rad), in [0, 1]");
@@ -217,7 +224,32 @@ int Run() {
                                            std::to_string(options.num_intervals) + ", got " +
                                            std::to_string(FLAGS_coarse_start_N));
   }
+  if (FLAGS_init_gait_duration != "gait" && FLAGS_init_gait_duration != "scaled") {
+    tools::FlagError("init_gait_duration",
+                     "must be 'gait' or 'scaled', got '" + FLAGS_init_gait_duration + "'");
+  }
+  std::optional<Gait> init_gait;
+  if (!FLAGS_init_gait.empty()) {
+    if (FLAGS_coarse_start_N != 0) {
+      tools::FlagError("init_gait", "excludes --coarse_start_N");
+    }
+    Gait gait;
+    std::string error;
+    if (!ReadGaitFile(FLAGS_init_gait, &gait, &error)) tools::FlagError("init_gait", error);
+    if (!(gait.vd > 0.0)) {
+      tools::FlagError("init_gait", FLAGS_init_gait + ": vd must be > 0 to scale T, got " +
+                                        FormatDouble(gait.vd));
+    }
+    init_gait = gait;
+  }
   GaitProblem problem(model, options);
+  if (init_gait) {
+    const double scale = FLAGS_init_gait_duration == "scaled" ? init_gait->vd / options.vd_mps
+                                                              : 1.0;
+    problem.InitializeFromGait(*init_gait, init_gait->T * scale);
+    std::printf("start from %s: vd = %.17g m/s, T = %.17g s, N = %d\n", FLAGS_init_gait.c_str(),
+                init_gait->vd, init_gait->T, init_gait->N);
+  }
   if (FLAGS_coarse_start_N > 0) {
     GaitProblemOptions coarse_options = options;
     coarse_options.num_intervals = FLAGS_coarse_start_N;

@@ -194,6 +194,11 @@ class GaitProblem {
   // q(-1) from q(1) and qd(0) by eq. 13, T the gait's; q(0) and q(N) stay
   // the constants R qf and qf.
   void InitializeFromGait(const Gait& gait);
+  // The same at another step duration (a neighbouring speed's gait with T
+  // scaled by the ratio of the speeds, say): q(j) and u(j) at equal phase
+  // j / N, q(-1) from the gait's qd(0) scaled by gait.T / duration_s, T =
+  // duration_s (clamped into the bounds).  duration_s > 0 (CHECK).
+  void InitializeFromGait(const Gait& gait, double duration_s);
   // Adds uniform noise to the current guess, projected into the bounds.  The
   // perturbation must be valid (CHECK).
   void PerturbGuess(const GuessPerturbation& perturbation);
