@@ -25,9 +25,11 @@ import unittest
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TOOLS = os.path.join(ROOT, "tools")
 sys.path.insert(0, os.path.join(TOOLS, "experiments"))
-from biped_experiments import kinematics, limits, pd_readings, protocol, robustness  # noqa: E402
+from biped_experiments import (files, kinematics, library, limits, pd_readings,  # noqa: E402
+                               protocol, robustness)
 
 MAKE_REPORT = os.path.join(TOOLS, "experiments", "make_report.py")
+GAIT_LIBRARY = os.path.join(ROOT, "data", "gait_library")
 
 
 def take_flag(name):
@@ -392,6 +394,56 @@ class MakeReportTest(unittest.TestCase):
         self.assertIn("Survival above a fall", report)
         self.assertIn("`rhc` (backward 0.00).", report)
 
+    def add_gait_library(self):
+        folder = os.path.join(self.folder, "gait_library")
+        os.makedirs(folder)
+        lines = ["# generated_by: test", ",".join(library.INDEX_COLUMNS)]
+        for vd, j1 in ((0.45, 0.1654321), (0.5, 0.1806082)):
+            name = f"gait_vd{vd:.2f}.csv"
+            with open(os.path.join(folder, name), "w") as f:
+                f.write(GAIT_CSV)
+            lines.append(f"{vd:.2f},{0.43 / vd!r},0.43,{j1!r},12.5,29.07,0.0123,{name}")
+        with open(os.path.join(folder, library.INDEX_FILE), "w") as f:
+            f.write("\n".join(lines) + "\n")
+        self.results["gait_library"] = {
+            "dir": folder, "flagfile": "data/experiment_gait.flags", "start_vd": 0.5,
+            "wall_time_s": 1.234, "gaits": 2,
+            "committed": {"dir": "data/gait_library", "differing_files": []}}
+        with open(os.path.join(self.figures_dir, "gait_library.png"), "wb") as f:
+            f.write(b"\x89PNG tiny")
+        self.manifest["figures"].append({"file": "gait_library.png",
+                                         "paper_figure": "Gait library",
+                                         "caption": "the library"})
+        return folder
+
+    def test_gait_library_section(self):
+        self.assertNotIn("## The gait library", self.report())  # none in the results
+        self.add_gait_library()
+        report = self.report()
+        self.assertIn("## The gait library over walking speeds", report)
+        self.assertIn("**1.23 s**", report)
+        self.assertIn("byte for byte the committed `data/gait_library`", report)
+        self.assertIn("| 0.45 | 0.9556 | 0.16543 | 12.5 | 29.1 | 0.0123 |", report)
+        self.assertIn("Figure: `figures/gait_library.png`", report)
+        self.results["gait_library"]["committed"]["differing_files"] = ["index.csv"]
+        self.assertIn("**not** the committed `data/gait_library`: `index.csv` differ",
+                      self.report())
+
+    def test_gait_library_with_a_malformed_index(self):
+        folder = self.add_gait_library()
+        index = os.path.join(folder, library.INDEX_FILE)
+        with open(index) as f:
+            text = f.read()
+        with open(index, "w") as f:
+            f.write(text.replace("0.45,", "0.55,", 1))  # not ascending
+        self.write_inputs()
+        self.assert_fails_naming(index, "vd_mps not strictly ascending")
+        os.remove(os.path.join(folder, "gait_vd0.50.csv"))
+        with open(index, "w") as f:
+            f.write(text)
+        self.write_inputs()
+        self.assert_fails_naming(os.path.join(folder, "gait_vd0.50.csv"), "cannot read")
+
     def test_missing_robustness(self):
         self.write_inputs()
         os.remove(self.robustness_path)
@@ -482,6 +534,73 @@ class MakeReportTest(unittest.TestCase):
         self.assertIn("protocol: missing", done.stderr)
         with open(self.report_path) as f:
             self.assertEqual(f.read(), "previous report\n")
+
+
+class CommittedGaitLibraryTest(unittest.TestCase):
+    """data/gait_library (tools/experiments/gait_library.py): its index agrees
+    with its gait files, every gait is the experiments' problem at its speed
+    and passes the physical checks its header records."""
+
+    def test_index_agrees_with_the_gait_files(self):
+        rows = library.read_index(GAIT_LIBRARY)
+        speeds = [r["vd_mps"] for r in rows]
+        self.assertEqual(speeds, [round(0.3 + 0.05 * k, 2) for k in range(15)])
+        with open(os.path.join(GAIT_LIBRARY, library.INDEX_FILE)) as f:
+            self.assertIn("# flagfile: data/experiment_gait.flags\n", f.read())
+        for r in rows:
+            with self.subTest(vd=r["vd_mps"]):
+                header, columns = files.read_gait(r["path"])
+                self.assertEqual(r["file"], f"gait_vd{r['vd_mps']:.2f}.csv")
+                self.assertEqual(float(header["vd"]), r["vd_mps"])
+                self.assertEqual(float(header["T"]), r["T_s"])
+                self.assertEqual(float(header["step_length"]), r["step_length_m"])
+                self.assertEqual(float(header["cost"]), r["J1"])
+                self.assertEqual(library.gait_costs(header, columns),
+                                 (r["sum_sq_torque_per_step"], r["cot_torque_per_m"],
+                                  r["cot_mech"]))
+                self.assertEqual(header["clearance_on_interpolant"], "1")
+                self.assertGreater(float(header["min_swing_foot_interpolant_m"]), 0.0)
+                self.assertLessEqual(float(header["touchdown_vy_mps"]), -0.2 + 1e-8)
+                self.assertLessEqual(float(header["dynamics_defect_nm"]), 1e-6)
+                self.assertLessEqual(float(header["periodicity_error"]), 1e-8)
+                # Table 2's qf fixes the step length: T = step length / mean speed.
+                self.assertAlmostEqual(r["step_length_m"], rows[0]["step_length_m"], places=15)
+
+    def test_costs_on_a_known_gait(self):
+        header = {"N": "2", "T": "2.0", "step_length": "0.5"}
+        columns = {f"{s}{i}": [0.0, 0.0, 0.0] for s in ("u", "qd") for i in files.JOINTS}
+        columns["u2"] = [1.0, 2.0, 3.0]
+        columns["qd2"] = [1.0, -1.0, 1.0]
+        sum_sq, per_m, mech = library.gait_costs(header, columns)
+        self.assertAlmostEqual(sum_sq, 0.5 * 1 + 4 + 0.5 * 9)   # dt = 1, trapezoid
+        self.assertAlmostEqual(per_m, sum_sq / 0.5)
+        self.assertAlmostEqual(mech, (0.5 * 1 + 2 + 0.5 * 3) / (library.TOTAL_MASS_KG * 9.81
+                                                                  * 0.5))
+
+
+class GaitLibraryScriptTest(unittest.TestCase):
+    """tools/experiments/gait_library.py: a bad flag is one line naming it,
+    exit 2, and the output folder is not created."""
+
+    def test_bad_flags(self):
+        script = os.path.join(TOOLS, "experiments", "gait_library.py")
+        with tempfile.TemporaryDirectory() as folder:
+            out = os.path.join(folder, "library")
+            for flag, fragment in (("--vd_min=0", "--vd_min: must be in (0, 5]"),
+                                   ("--vd_step=0.033", "--vd_step: must have at most two"),
+                                   ("--vd_max=0.2", "--vd_max: must be >= --vd_min"),
+                                   ("--flagfile=no_such.flags", "--flagfile: no_such.flags"),
+                                   ("--warm_rho_scale=nan", "--warm_rho_scale: must be"),
+                                   ("--build_dir=" + folder, "--build_dir: "),
+                                   ("--no_such_flag=1", "unrecognized arguments")):
+                with self.subTest(flag=flag):
+                    done = subprocess.run([sys.executable, script, flag, f"--out_dir={out}"],
+                                          capture_output=True, text=True)
+                    self.assertEqual(done.returncode, 2, done.stderr)
+                    self.assertEqual(len(done.stderr.strip().splitlines()), 1, done.stderr)
+                    self.assertIn(fragment, done.stderr)
+                    self.assertEqual(done.stdout, "")
+                    self.assertFalse(os.path.exists(out))
 
 
 class LimitSearchTest(unittest.TestCase):

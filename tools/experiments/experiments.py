@@ -28,6 +28,7 @@ the run.
 import concurrent.futures
 import json
 import os
+import re
 import subprocess
 import sys
 import time
@@ -143,6 +144,47 @@ def optimize_gaits(optimize_gait, data_dir, gait_dir, log_dir):
     return dict(zip(labels, thread_map(optimize, labels)))
 
 
+GAIT_LIBRARY_DIR = "gait_library"  # in --data_dir (committed) and --report_dir
+
+
+def build_gait_library(build_dir, data_dir, report_dir, log_dir):
+    """Regenerates the gait library (tools/experiments/gait_library.py's
+    defaults but the folder) into report_dir/gait_library and compares it
+    file by file, byte for byte, with data_dir/gait_library; returns
+    results.json's "gait_library" entry."""
+    script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "gait_library.py")
+    out_dir = os.path.join(report_dir, GAIT_LIBRARY_DIR)
+    flagfile = os.path.join(data_dir, protocol.GAITS[protocol.CLOSED_LOOP_GAIT][1])
+    args = [sys.executable, script, f"--flagfile={os.path.abspath(flagfile)}",
+            f"--out_dir={out_dir}", f"--build_dir={os.path.abspath(build_dir)}"]
+    done = subprocess.run(args, capture_output=True, text=True)
+    log = os.path.join(log_dir, "gait_library.log")
+    files.write_text_atomically(log, done.stdout + done.stderr)
+    if done.returncode != 0:
+        raise ExperimentError(f"gait library: {' '.join(args)}: exit {done.returncode} "
+                              f"(log: {log})")
+    wall = re.search(r"^gait library: \d+ gaits in (\S+) s wall time", done.stdout, re.MULTILINE)
+    start = re.search(r"from vd = (\S+)$", done.stdout, re.MULTILINE)
+    if not wall or not start:
+        raise ExperimentError(f"gait library: no wall time in its output (log: {log})")
+    committed = os.path.join(data_dir, GAIT_LIBRARY_DIR)
+
+    def contents(folder):
+        if not os.path.isdir(folder):
+            return {}
+        found = {}
+        for name in sorted(os.listdir(folder)):
+            with open(os.path.join(folder, name), "rb") as f:
+                found[name] = f.read()
+        return found
+    new, old = contents(out_dir), contents(committed)
+    differing = sorted(n for n in set(new) | set(old) if new.get(n) != old.get(n))
+    return {"dir": out_dir, "flagfile": flagfile,
+            "start_vd": float(start.group(1)), "wall_time_s": float(wall.group(1)),
+            "gaits": len(new) - 1, "log": log,
+            "committed": {"dir": committed, "differing_files": differing}}
+
+
 def execute_runs(runner, planned):
     """Runs planned {name: PlannedRun} in parallel; returns results.json's
     entries of them."""
@@ -195,10 +237,16 @@ def reproduce(a):
         backend_future = pool.submit(backend_from_flags, a)
         progress("optimizing the literal and the experiments' gait")
         gaits = optimize_gaits(optimize_gait, a.data_dir, gait_dir, log_dir)
+        progress("the gait library")
+        gait_library = build_gait_library(a.build_dir, a.data_dir, a.report_dir, log_dir)
         backend = backend_future.result()
     gaits_s = time.monotonic() - started
     progress(f"gaits: T = {float(gaits['literal']['header']['T']):.4f} s and "
-             f"{float(gaits['landing']['header']['T']):.4f} s ({gaits_s:.1f} s)")
+             f"{float(gaits['landing']['header']['T']):.4f} s; the library of "
+             f"{gait_library['gaits']} gaits in {gait_library['wall_time_s']:.2f} s, "
+             + ("the committed one" if not gait_library["committed"]["differing_files"] else
+                f"NOT the committed one ({', '.join(gait_library['committed']['differing_files'])})")
+             + f" ({gaits_s:.1f} s)")
     try:
         gait = os.path.abspath(gaits[protocol.CLOSED_LOOP_GAIT]["file"])
         runner = SimulationRunner(simulate, gait, os.path.abspath(runs_dir), backend)
@@ -231,6 +279,7 @@ def reproduce(a):
         "generated_by": "tools/experiments/experiments.py reproduce",
         "source_version": version,
         "machine": host, "jobs": a.jobs, "protocol": protocol.record(), "gaits": gaits,
+        "gait_library": gait_library,
         "closed_loop_gait": protocol.CLOSED_LOOP_GAIT,
         "simulate_runs": runner.count, "runs_dir": runs_dir,
         "timing_s": {"gaits": gaits_s, "simulations": runs_s},

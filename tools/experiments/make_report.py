@@ -24,6 +24,7 @@ from biped_experiments import cli, files, kinematics, labels, protocol
 from biped_experiments.markdown import g4, table
 from biped_experiments.results import Node
 import fidelity_sections
+import gait_library_section
 import robustness_section
 
 # The paper's numbers (§4, Table 2): the only values not read from our tools.
@@ -722,6 +723,7 @@ def build_report(results_path, study_path, figures_path, report_dir, job_started
         fidelity_sections.hip_or_com_section(manifest, PAPER),
         limits_section(results, limits),
         robustness_section.robustness_section(robust, manifest),
+        gait_library_section.gait_library_section(node, manifest),
         experiments_section(results),
         pd_section(results),
         observations_section(results, limits, gaits),

@@ -26,7 +26,7 @@ import time
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import biped_plot  # noqa: E402  (puts tools/experiments on sys.path)
 import plot_gait  # noqa: E402
-from biped_experiments import cli, files, labels, protocol, robustness  # noqa: E402
+from biped_experiments import cli, files, labels, library, protocol, robustness  # noqa: E402
 from biped_experiments.results import Node  # noqa: E402
 
 import matplotlib  # noqa: E402
@@ -411,6 +411,60 @@ def draw_robustness(path, out_dir):
             "robustness": path}
 
 
+GAIT_LIBRARY_FIGURE = "gait_library.png"
+
+
+def draw_gait_library(folder, out_dir):
+    """The gait library (tools/experiments/gait_library.py) against vd: T and
+    the step length, each joint's peak |u|, and both costs of transport;
+    returns its manifest entry."""
+    rows = library.read_index(folder)
+    vd = [r["vd_mps"] for r in rows]
+    peaks = {i: [] for i in range(2, 6)}  # u1 = 0 in the gait problem
+    for r in rows:
+        _, columns = files.read_gait(r["path"])
+        for i in peaks:
+            peaks[i].append(max(abs(x) for x in columns[f"u{i}"]))
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
+    ax = axes[0]
+    ax.plot(vd, [r["T_s"] for r in rows], "o-", color="C0", label="T (s)")
+    ax.set_xlabel("vd (m/s)")
+    ax.set_ylabel("T (s)", color="C0")
+    twin = ax.twinx()
+    twin.plot(vd, [r["step_length_m"] for r in rows], "s--", color="C1")
+    twin.set_ylabel("step length (m)", color="C1")
+    ax.set_title("step duration and length")
+    ax = axes[1]
+    names = {2: "stance knee", 3: "stance hip", 4: "swing hip", 5: "swing knee"}
+    for i, values in peaks.items():
+        ax.plot(vd, values, "o-", label=f"u{i} ({names[i]})", markersize=3)
+    ax.set_xlabel("vd (m/s)")
+    ax.set_ylabel("peak |u| over the step (N·m)")
+    ax.legend(fontsize=8)
+    ax.set_title("peak torques")
+    ax = axes[2]
+    ax.plot(vd, [r["cot_torque_per_m"] for r in rows], "o-", color="C2")
+    ax.set_xlabel("vd (m/s)")
+    ax.set_ylabel("∫uᵀu dt per metre (N²m s)", color="C2")
+    twin = ax.twinx()
+    twin.plot(vd, [r["cot_mech"] for r in rows], "s--", color="C3")
+    twin.set_ylabel("mechanical CoT ∫Σ|u·q̇| dt / (m g d)", color="C3")
+    ax.set_title("cost of transport")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out_dir, GAIT_LIBRARY_FIGURE), dpi=DPI)
+    plt.close(fig)
+    caption = (f"The gait library ({len(rows)} gaits, vd = {vd[0]:.2f}…{vd[-1]:.2f} m/s, "
+               f"`{folder}`): left, T (circles) and the step length (squares, the same at "
+               "every speed: Table 2's qf fixes it); middle, each joint's largest |u| over "
+               "the nodes; right, ∫uᵀu dt over a step per metre walked (circles) and the "
+               "mechanical cost of transport ∫Σ|uᵢq̇ᵢ| dt / (m g d) (squares; q̇ the relative "
+               "joint rates, trapezoid rule over the nodes).")
+    return {"file": GAIT_LIBRARY_FIGURE, "paper_figure": "Gait library", "caption": caption,
+            "gait_library": folder}
+
+
 def check_results(path, results):
     """The entries the figures need, or an InputError naming the first gap."""
     for key in ("gaits", "runs"):
@@ -434,6 +488,9 @@ def main():
     parser.add_argument("--jobs", type=int, default=os.cpu_count())
     parser.add_argument("--robustness", default="",
                         help="the robustness analysis' JSON: its push map too (empty: none)")
+    parser.add_argument("--gait_library", default="",
+                        help="a gait library's folder (index.csv): its figure too (empty: "
+                             "none)")
     a = parser.parse_args()
     cli.at_least_one("jobs", a.jobs)
     started = time.monotonic()
@@ -447,13 +504,16 @@ def main():
             entries = []
             robustness_future = (pool.submit(draw_robustness, a.robustness, a.out_dir)
                                  if a.robustness else None)
+            library_future = (pool.submit(draw_gait_library, a.gait_library, a.out_dir)
+                              if a.gait_library else None)
             for spec, future in zip(FIGURE_SPECS, futures):
                 entries.append(future.result())
                 print(f"plot_report: wrote {os.path.join(a.out_dir, spec[0])}", file=sys.stderr)
-            if robustness_future:
-                entries.append(robustness_future.result())
-                print(f"plot_report: wrote {os.path.join(a.out_dir, entries[-1]['file'])}",
-                      file=sys.stderr)
+            for future in (robustness_future, library_future):
+                if future:
+                    entries.append(future.result())
+                    print(f"plot_report: wrote {os.path.join(a.out_dir, entries[-1]['file'])}",
+                          file=sys.stderr)
     except files.InputError as e:
         files.fail(e)
     manifest = {"generated_by": "tools/plotting/plot_report.py", "results": a.results,

@@ -34,7 +34,8 @@ echo "== The PD study ($(elapsed) s so far)" >&2
   --results=report/results.json --out=report/pd_study.json
 echo "== Figures ($(elapsed) s so far)" >&2
 "$python" tools/plotting/plot_report.py --jobs="$jobs" --results=report/results.json \
-  --runs_dir="$runs_dir/runs" --out_dir=report/figures --robustness=report/robustness.json
+  --runs_dir="$runs_dir/runs" --out_dir=report/figures --robustness=report/robustness.json \
+  --gait_library=report/gait_library
 echo "== Report ($(elapsed) s so far)" >&2
 "$python" tools/experiments/make_report.py --results=report/results.json \
   --pd_study=report/pd_study.json --figures=report/figures/figures.json \
