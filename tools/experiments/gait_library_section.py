@@ -24,6 +24,7 @@ def gait_library_section(node, manifest):
     same = ("byte for byte the committed `" + committed["dir"].string() + "`" if not differing
             else "**not** the committed `" + committed["dir"].string() + "`: " +
             ", ".join(f"`{d}`" for d in differing) + " differ")
+    speed_error = max(abs(r["step_length_m"] / r["T_s"] / r["vd_mps"] - 1) for r in rows)
     lines = [
         "## The gait library over walking speeds", "",
         f"`tools/experiments/gait_library.py` (run by the main job into `{folder}`): the "
@@ -37,8 +38,9 @@ def gait_library_section(node, manifest):
         "ground on the interpolant. Wall time of the whole library: "
         f"**{entry['wall_time_s'].num():.2f} s** on this run; it is {same}.", "",
         "Table 2's qf fixes the pre-impact posture, so every gait has the same step length "
-        f"({rows[0]['step_length_m']:.4f} m) and T is set by the speed (the wv term holds the "
-        "mean speed near vd): a property of the paper's problem, kept.", "",
+        f"({rows[0]['step_length_m']:.4f} m) and T is set by the speed (the mean speed "
+        f"step / T is within {100 * speed_error:.1f} % of vd: the wv term is a penalty): a "
+        "property of the paper's problem, kept.", "",
         table(["vd (m/s)", "T (s)", "J1", "∫uᵀu dt per step (N²m²s)", "per metre",
                "mechanical CoT"],
               [[f"{r['vd_mps']:.2f}", f"{r['T_s']:.4f}", f"{r['J1']:.5f}",
