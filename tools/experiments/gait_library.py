@@ -115,7 +115,7 @@ def index_text(rows, flagfile):
              f"# flagfile: {flagfile}",
              ",".join(library.INDEX_COLUMNS)]
     for r in rows:
-        lines.append(",".join([f"{r['vd']:.2f}"] + [repr(float(r[k])) for k in
+        lines.append(",".join([f"{r['vd']:.2f}"] + [f"{float(r[k]):.17g}" for k in
                                                     ("T", "step", "J1", "sum_sq", "cot_u",
                                                      "cot_mech")] + [r["file"]]))
     return "\n".join(lines) + "\n"
