@@ -45,6 +45,7 @@ add_library(biped
   src/gait_problem.cc
   src/gait_transcription.cc
   src/gait_reference.cc
+  src/gait_library.cc
   src/rhc_controller.cc
   src/io.cc
   src/model.cc

@@ -52,16 +52,27 @@ std::optional<OptionError> PdOptions::Validate() const {
 }
 
 PdController::PdController(const Gait& gait, const PdOptions& options)
-    : gait_(gait), options_(options), reference_(model_, gait) {
+    : gait_(&gait), options_(options), reference_(model_, gait) {
   const std::optional<OptionError> invalid = options_.Validate();
   CHECK(!invalid) << invalid->field << ": " << invalid->message;
-  CHECK_GE(gait_.N, 1);
-  CHECK_EQ(static_cast<int>(gait_.nodes.size()), gait_.N + 1);
   u_max_ = Vec5<double>::Constant(options_.knee_hip_torque_limit_nm);
   u_max_(0) = options_.ankle_torque_limit_nm;
-  const GaitNode& end = gait_.nodes.back();
+  SetEnd(gait);
+}
+
+void PdController::SetEnd(const Gait& gait) {
+  CHECK_GE(gait.N, 1);
+  CHECK_EQ(static_cast<int>(gait.nodes.size()), gait.N + 1);
+  const GaitNode& end = gait.nodes.back();
   end_hip_x_ = model_.Position(Point::kHip, end.q)(0);
   end_hip_vx_ = model_.Velocity(Point::kHip, end.q, end.qd)(0);
+}
+
+bool PdController::SetReference(const Gait& gait, double /*vd_mps*/) {
+  gait_ = &gait;
+  reference_ = GaitReference(model_, gait);
+  SetEnd(gait);
+  return true;
 }
 
 double PdController::Phase(const ControllerInput& in) const {
@@ -69,7 +80,7 @@ double PdController::Phase(const ControllerInput& in) const {
   const double hip_x = model_.Position(Point::kHip, in.q)(0);
   // Ahead of the gait's last posture: on at the gait's final hip speed.
   if (options_.past_end == PdPastEnd::kExtrapolate && hip_x > end_hip_x_ && end_hip_vx_ > 0.0) {
-    return gait_.T + (hip_x - end_hip_x_) / end_hip_vx_;
+    return gait_->T + (hip_x - end_hip_x_) / end_hip_vx_;
   }
   return reference_.NearestTime(hip_x);
 }
@@ -78,7 +89,7 @@ Vec5<double> PdController::Compute(const ControllerInput& in) {
   const double s = Phase(in);
   const GaitState ref = options_.past_end == PdPastEnd::kExtrapolate
                             ? reference_.StateAt(s)
-                            : InterpolateGait(gait_, s);
+                            : InterpolateGait(*gait_, s);
   Vec5<double> u = options_.kp * (ref.q - in.q) + options_.kd * (ref.qd - in.qd);
   if (options_.feedforward) u += ref.u;
   const Vec5<double> clipped = u.cwiseMax(-u_max_).cwiseMin(u_max_);

@@ -80,6 +80,7 @@ struct RhcController::Problem {
   Penalty limit_penalty;
   Penalty torque_penalty;
   ceres::Problem problem;
+  ceres::ResidualBlockId interval_block = nullptr;  // eq. 30's interval
   ceres::Solver::Options solver_options;
   ceres::Solver::Summary summary;
 
@@ -112,19 +113,7 @@ RhcController::RhcController(const BipedModel& model, const Gait& gait,
   problem_ = std::make_unique<Problem>(options_);
   Problem& p = *problem_;
   const double tc = options_.horizon_s;
-  const NodeWeight weight(0, 1, options_.epsilon, NodeWeight::Horizon::kFinite);
-  const StateBounds& sb = options_.state_bounds;
-  const RhcIntervalResidual interval(
-      tc, &p.constants,
-      Penalized<DynamicsConstraint>(DynamicsConstraint(&model_, 1), &p.dynamics_penalty),
-      TorqueCost(weight, options_.wu), SpeedCost(&model_, 1, weight, options_.wv, options_.vd_mps),
-      FrictionCost(&model_, 1, weight, options_.wr),
-      Penalized<JointRateConstraint>(
-          JointRateConstraint(1, JointRateConstraint::Stencil::kBackward, sb.qd_min, sb.qd_max),
-          &p.rate_penalty),
-      Penalized<BoxConstraint>(BoxConstraint(sb.q_min, sb.q_max), &p.limit_penalty));
-  p.problem.AddResidualBlock(RhcIntervalResidual::Create(interval), nullptr, p.q1.data(),
-                             p.u0.data());
+  AddIntervalBlock();
   p.problem.AddResidualBlock(EndpointCost::Create(sf_.data(), tc, &p.constants), nullptr,
                              p.q1.data());
   // NOTE: the torque box is a penalty, not Ceres parameter bounds: with u(0)
@@ -153,6 +142,36 @@ RhcController::RhcController(const BipedModel& model, const Gait& gait,
   s.function_tolerance = options_.function_tolerance;
   s.parameter_tolerance = 1e-14;
   s.gradient_tolerance = 1e-14;
+}
+
+void RhcController::AddIntervalBlock() {
+  Problem& p = *problem_;
+  const NodeWeight weight(0, 1, options_.epsilon, NodeWeight::Horizon::kFinite);
+  const StateBounds& sb = options_.state_bounds;
+  const RhcIntervalResidual interval(
+      options_.horizon_s, &p.constants,
+      Penalized<DynamicsConstraint>(DynamicsConstraint(&model_, 1), &p.dynamics_penalty),
+      TorqueCost(weight, options_.wu), SpeedCost(&model_, 1, weight, options_.wv, options_.vd_mps),
+      FrictionCost(&model_, 1, weight, options_.wr),
+      Penalized<JointRateConstraint>(
+          JointRateConstraint(1, JointRateConstraint::Stencil::kBackward, sb.qd_min, sb.qd_max),
+          &p.rate_penalty),
+      Penalized<BoxConstraint>(BoxConstraint(sb.q_min, sb.q_max), &p.limit_penalty));
+  p.interval_block = p.problem.AddResidualBlock(RhcIntervalResidual::Create(interval), nullptr,
+                                                p.q1.data(), p.u0.data());
+}
+
+bool RhcController::SetReference(const Gait& gait, double vd_mps) {
+  reference_ = GaitReference(model_, gait);
+  if (vd_mps != options_.vd_mps) {
+    // The speed term of the Lagrangian (eq. 16) holds vd by value: a new
+    // interval block with the new vd (same penalties, constants and
+    // variables, so the warm start and the multipliers carry over).
+    options_.vd_mps = vd_mps;
+    problem_->problem.RemoveResidualBlock(problem_->interval_block);
+    AddIntervalBlock();
+  }
+  return true;
 }
 
 RhcController::~RhcController() = default;

@@ -74,6 +74,19 @@ std::string Replace(std::string text, const std::string& what, const std::string
 // A good gait file's text with one cell (row j of the node rows, column c)
 // or one line changed.
 std::string GaitText() { return FormatGait(testing::MakeTestGait()); }
+
+// A gait library in a row's folder (--gait_library={dir}): the test gait
+// (vd = 0.5, T = 0.8) as gait.csv and again with vd = 0.6 as gait06.csv.
+const char kLibraryHeader[] =
+    "vd_mps,T_s,step_length_m,J1,sum_sq_torque_per_step,cot_torque_per_m,cot_mech,file\n";
+const char kRow05[] = "0.5,0.8,0.4,0,0,0,0,gait.csv\n";
+const char kRow06[] = "0.6,0.8,0.4,0,0,0,0,gait06.csv\n";
+std::map<std::string, std::string> LibraryFiles(const std::string& index) {
+  std::string gait06 = GaitText();
+  const size_t at = gait06.find("# vd=0.5\n");
+  gait06.replace(at, 9, "# vd=0.6\n");
+  return {{"index.csv", index}, {"gait06.csv", gait06}};
+}
 std::string GaitWithCell(int row, int column, const std::string& value) {
   std::vector<std::string> lines;
   std::string line, text = GaitText();
@@ -416,6 +429,60 @@ INSTANTIATE_TEST_SUITE_P(
         BadInputCase{"simulate", "--gait={gait} --out_csv={dir}/fifo", 2,
                      "--out_csv: '{dir}/fifo' is a FIFO",
                      {{"fifo", "<fifo>"}}},
+        // --- simulate: the gait library and the speed command.
+        BadInputCase{"simulate", "--gait_library={dir} {outputs}", 2,
+                     "--gait_library: only with --speed_command",
+                     LibraryFiles(std::string(kLibraryHeader) + kRow05 + kRow06)},
+        BadInputCase{"simulate", "--speed_command=0:0.5 {outputs}", 2,
+                     "--speed_command: only with --gait_library"},
+        BadInputCase{"simulate", "--gait={gait} --gait_library={dir} --speed_command=0:0.5 {outputs}",
+                     2, "--gait: not with --gait_library",
+                     LibraryFiles(std::string(kLibraryHeader) + kRow05 + kRow06)},
+        BadInputCase{"simulate", "--gait_library={dir} --speed_command=0:0.5,2:0.7 {outputs}", 2,
+                     "--speed_command: speed 0.7 at t=2 outside the library's [0.5, 0.6] m/s",
+                     LibraryFiles(std::string(kLibraryHeader) + kRow05 + kRow06)},
+        BadInputCase{"simulate", "--gait_library={dir} --speed_command=0:0.4 {outputs}", 2,
+                     "--speed_command: speed 0.4 at t=0 outside",
+                     LibraryFiles(std::string(kLibraryHeader) + kRow05 + kRow06)},
+        BadInputCase{"simulate", "--gait_library={dir} --speed_command=1:0.5 {outputs}", 2,
+                     "--speed_command: the first time must be 0",
+                     LibraryFiles(std::string(kLibraryHeader) + kRow05 + kRow06)},
+        BadInputCase{"simulate",
+                     "--gait_library={dir} --speed_command=0:0.5,2:0.55,2:0.6 {outputs}", 2,
+                     "--speed_command: times must be strictly increasing",
+                     LibraryFiles(std::string(kLibraryHeader) + kRow05 + kRow06)},
+        BadInputCase{"simulate", "--gait_library={dir} --speed_command=0:0.5,x {outputs}", 2,
+                     "--speed_command: piece 2 ('x') is not t:v",
+                     LibraryFiles(std::string(kLibraryHeader) + kRow05 + kRow06)},
+        BadInputCase{"simulate", "--gait_library={dir}/none --speed_command=0:0.5 {outputs}", 2,
+                     "{dir}/none/index.csv:0: "},
+        BadInputCase{"simulate", "--gait_library={dir} --speed_command=0:0.5 {outputs}", 2,
+                     "{dir}/index.csv:3: vd_mps 0.5 not above",
+                     LibraryFiles(std::string(kLibraryHeader) + kRow06 + kRow05)},
+        BadInputCase{"simulate", "--gait_library={dir} --speed_command=0:0.5 {outputs}", 2,
+                     "{dir}/index.csv:1: expected the header",
+                     LibraryFiles(std::string("vd_mps,T_s,file\n") + kRow05)},
+        BadInputCase{"simulate", "--gait_library={dir} --speed_command=0:0.5 {outputs}", 2,
+                     "{dir}/index.csv:2: vd_mps 0.6 but {dir}/gait.csv has vd=0.5",
+                     LibraryFiles(std::string(kLibraryHeader) +
+                                  "0.6,0.8,0.4,0,0,0,0,gait.csv\n")},
+        BadInputCase{"simulate", "--gait_library={dir} --speed_command=0:0.5 {outputs}", 2,
+                     "{dir}/missing.csv:0: ",
+                     LibraryFiles(std::string(kLibraryHeader) + kRow05 +
+                                  "0.7,0.8,0.4,0,0,0,0,missing.csv\n")},
+        BadInputCase{"simulate", "--gait_library={dir} --speed_command=0:0.5 {outputs}", 2,
+                     "{dir}/bad.csv:",
+                     [] {
+                       auto files = LibraryFiles(std::string(kLibraryHeader) + kRow05 +
+                                                 "0.7,0.8,0.4,0,0,0,0,bad.csv\n");
+                       files["bad.csv"] = "# T=0.8\nnot a gait\n";
+                       return files;
+                     }()},
+        BadInputCase{"simulate",
+                     "--gait_library={dir} --speed_command=0:0.5,0.05:0.55 --duration_s=0.1 "
+                     "--out_csv={dir}/run.csv",
+                     0, "", LibraryFiles(std::string(kLibraryHeader) + kRow05 + kRow06),
+                     "run.csv"},
         BadInputCase{"simulate", "--gait={gait} --out_csv=/dev/null", 2,
                      "--out_csv: '/dev/null' is a device"},
         BadInputCase{"simulate", "--gait={gait} --out_csv=/no/such/folder/run.csv", 2,

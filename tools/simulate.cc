@@ -17,10 +17,12 @@
 #include <optional>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "biped/controller.h"
 #include "biped/gait.h"
+#include "biped/gait_library.h"
 #include "biped/io.h"
 #include "biped/model.h"
 #include "biped/pd_controller.h"
@@ -108,6 +110,14 @@ DEFINE_double(rhc_endpoint_scale, -1,
 DEFINE_string(rhc_endpoint_weights, "1,1,1,1,1,0.001,0.001,0.001,0.001,0.001",
               "the diagonal of the RHC's Sf before scaling (10 numbers >= 0: q1..q5, then "
               "qd1..qd5; §4's values by default)");
+DEFINE_string(gait_library, "",
+              "a gait library folder (index.csv and its gaits, docs/conventions.md): the "
+              "controllers track the gait of --speed_command's speed, blended between the "
+              "library's two nearest; with --speed_command, instead of --gait");
+DEFINE_string(speed_command, "",
+              "the commanded speed, piecewise constant: t0:v0,t1:v1,... (s and m/s, t0 = 0, "
+              "times strictly increasing, every v within the library's range); with "
+              "--gait_library");
 DEFINE_int32(rhc_max_iterations, biped::RhcOptions().max_iterations,
              "Ceres iteration limit per RHC solve (>= 1); hits are counted in the summary");
 
@@ -193,6 +203,14 @@ void ValidateFlags(const SimulationOptions& options) {
     }
   }
   if (FLAGS_start == "state") StateFromFlags();
+  if (FLAGS_gait_library.empty() != FLAGS_speed_command.empty()) {
+    tools::FlagError(FLAGS_gait_library.empty() ? "speed_command" : "gait_library",
+                     std::string("only with --") +
+                         (FLAGS_gait_library.empty() ? "gait_library" : "speed_command"));
+  }
+  if (!FLAGS_gait_library.empty() && !gflags::GetCommandLineFlagInfoOrDie("gait").is_default) {
+    tools::FlagError("gait", "not with --gait_library (the library gives the gaits)");
+  }
   if (!(FLAGS_gait_periodicity_tolerance > 0.0)) {
     tools::FlagError("gait_periodicity_tolerance", "must be > 0");
   }
@@ -248,6 +266,45 @@ PdOptions PdOptionsFromFlags() {
   return options;
 }
 
+// Every gait of a library, read and checked as --gait's, or a one-line error
+// naming the file (and line).
+GaitLibrary ReadLibrary(const std::string& dir) {
+  GaitLibrary library;
+  std::string error;
+  if (!ReadGaitLibrary(dir, &library, &error)) tools::InputError(error);
+  for (const GaitLibraryEntry& entry : library.gaits) {
+    const double periodicity = GaitPeriodicityError(BipedModel(), entry.gait);
+    if (!(periodicity <= FLAGS_gait_periodicity_tolerance)) {
+      tools::InputError(dir + "/" + entry.file +
+                        ": not a periodic gait: ||x(0) - Delta(x(N))||_inf = " +
+                        FormatDouble(periodicity) + " > --gait_periodicity_tolerance=" +
+                        FormatDouble(FLAGS_gait_periodicity_tolerance));
+    }
+  }
+  return library;
+}
+
+// --speed_command, every speed in the library's range, or a one-line error
+// naming the flag.
+SpeedCommand CommandFromFlags(const GaitLibrary& library) {
+  SpeedCommand command;
+  std::string why;
+  if (!ParseSpeedCommand(FLAGS_speed_command, &command, &why)) {
+    tools::FlagError("speed_command", why);
+  }
+  for (size_t i = 0; i < command.v_mps.size(); ++i) {
+    const double v = command.v_mps[i];
+    if (!(v >= library.min_vd() && v <= library.max_vd())) {
+      tools::FlagError("speed_command",
+                       "speed " + FormatShort(v) + " at t=" + FormatShort(command.t_s[i]) +
+                           " outside the library's [" + FormatShort(library.min_vd()) + ", " +
+                           FormatShort(library.max_vd()) + "] m/s (" + library.dir +
+                           "/index.csv)");
+    }
+  }
+  return command;
+}
+
 // The controller factory: one branch per --controller value.  `gait` must
 // outlive the controller.
 std::unique_ptr<Controller> MakeController(const std::string& name, const Gait& gait) {
@@ -295,7 +352,7 @@ std::string SummaryJson(const SimulationOptions& options, const SimulationResult
   JsonWriter json;
   json.BeginObject();
   json.Key("controller").Value(controller.name());
-  json.Key("gait").Value(FLAGS_gait);
+  json.Key("gait").Value(FLAGS_gait_library.empty() ? FLAGS_gait : FLAGS_gait_library);
   json.Key("start").Value(FLAGS_start);
   WriteSummaryFields(result, &json);
   json.Key("options").BeginObject();
@@ -320,10 +377,22 @@ std::string SummaryJson(const SimulationOptions& options, const SimulationResult
 int Run() {
   const SimulationOptions options = OptionsFromFlags();
   ValidateFlags(options);
-  const Gait gait = ReadPeriodicGait(FLAGS_gait);
-  const std::unique_ptr<Controller> controller = MakeController(FLAGS_controller, gait);
+  // With a speed command, the gait of its first piece starts the run and
+  // builds the controller, and its last piece's is the Poincare target.
+  std::optional<CommandedGaits> commanded;
+  if (!FLAGS_gait_library.empty()) {
+    const GaitLibrary library = ReadLibrary(FLAGS_gait_library);
+    commanded.emplace(library, CommandFromFlags(library));
+  }
+  const Gait gait = commanded ? commanded->gaits.front() : ReadPeriodicGait(FLAGS_gait);
+  std::unique_ptr<Controller> controller =
+      MakeController(FLAGS_controller, commanded ? commanded->gaits.front() : gait);
+  if (commanded) {
+    controller = std::make_unique<SpeedCommandController>(std::move(controller), &*commanded);
+  }
   const InitialState start = StartState(gait);
-  const RobotState gait_post_impact{gait.nodes.front().q, gait.nodes.front().qd};
+  const Gait& target = commanded ? commanded->gaits.back() : gait;
+  const RobotState gait_post_impact{target.nodes.front().q, target.nodes.front().qd};
 
   const SimulationResult result = Simulate(options, start, gait_post_impact, controller.get());
 

@@ -15,6 +15,7 @@
 
 #include <string>
 
+#include "biped/gait.h"
 #include "biped/io.h"
 #include "biped/model.h"
 
@@ -43,6 +44,11 @@ class Controller {
   // defect).  Called inside the summary object: write Key(...).Value(...)
   // pairs only.
   virtual void WriteSummaryFields(JsonWriter* /*json*/) const {}
+  // Tracks `gait` (optimized for vd_mps) from the next call on, keeping the
+  // controller's own state (the RHC's warm start and multipliers); `gait`
+  // must outlive the controller.  False: this controller has no gait
+  // reference to change (the speed command, gait_library.h).
+  virtual bool SetReference(const Gait& /*gait*/, double /*vd_mps*/) { return false; }
 };
 
 }  // namespace biped

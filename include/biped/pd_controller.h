@@ -113,15 +113,19 @@ class PdController : public Controller {
   // pd_knee_hip_torque_limit_nm (null: none), pd_feedforward, pd_reference,
   // pd_past_end, pd_saturated_calls.
   void WriteSummaryFields(JsonWriter* json) const override;
+  // The gait's reference, feedforward and end state become `gait`'s.
+  bool SetReference(const Gait& gait, double vd_mps) override;
 
   // The phase s of the reference at this input (see PdReference, PdPastEnd).
   double Phase(const ControllerInput& in) const;
 
  private:
-  const Gait& gait_;
+  void SetEnd(const Gait& gait);  // end_hip_x_, end_hip_vx_
+
+  const Gait* gait_;
   const PdOptions options_;
   const BipedModel model_;  // Table 1: the controller's model, for p_hip,x
-  const GaitReference reference_;
+  GaitReference reference_;
   Vec5<double> u_max_;             // the saturation, +-u_max_
   double end_hip_x_ = 0.0;         // p_hip,x at the gait's end (m) ...
   double end_hip_vx_ = 0.0;        // ... and its rate there (m/s)

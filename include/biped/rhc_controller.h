@@ -74,6 +74,10 @@ class RhcController : public Controller {
   std::string name() const override { return "rhc"; }
   Vec5<double> Compute(const ControllerInput& in) override;
   void WriteSummaryFields(JsonWriter* json) const override;
+  // The nearest-state reference becomes `gait`'s and the Lagrangian's speed
+  // target vd_mps (RhcOptions::vd_mps); the warm start and the penalties'
+  // multipliers carry over.
+  bool SetReference(const Gait& gait, double vd_mps) override;
 
   // Diagnostics of the last solve.
   const ceres::Solver::Summary& last_summary() const;
@@ -90,6 +94,7 @@ class RhcController : public Controller {
 
  private:
   struct Problem;  // the residual blocks, their penalties and constants
+  void AddIntervalBlock();  // eq. 30's interval, with options_.vd_mps
 
   const BipedModel& model_;
   RhcOptions options_;
