@@ -202,20 +202,32 @@ CommandedGaits::CommandedGaits(const GaitLibrary& library, const SpeedCommand& c
   for (const double v : command.v_mps) gaits.push_back(GaitForSpeed(library, v));
 }
 
+const char* SpeedSwitchName(SpeedSwitch when) {
+  switch (when) {
+    case SpeedSwitch::kAtImpact: return "impact";
+    case SpeedSwitch::kImmediate: return "immediate";
+  }
+  return "unknown";
+}
+
 SpeedCommandController::SpeedCommandController(std::unique_ptr<Controller> inner,
-                                               const CommandedGaits* gaits)
-    : inner_(std::move(inner)), gaits_(gaits) {
+                                               const CommandedGaits* gaits, SpeedSwitch when)
+    : inner_(std::move(inner)), gaits_(gaits), when_(when) {
   CHECK(inner_ != nullptr);
   CHECK(!gaits_->gaits.empty());
 }
 
 Vec5<double> SpeedCommandController::Compute(const ControllerInput& in) {
   const int piece = gaits_->command.PieceAt(in.t);
-  if (piece != piece_) {
+  // The first call after an impact has the new step count.
+  const bool now = when_ == SpeedSwitch::kImmediate || in.steps != last_steps_;
+  last_steps_ = in.steps;
+  if (piece != piece_ && now) {
     CHECK(inner_->SetReference(gaits_->gaits[piece], gaits_->command.v_mps[piece]))
         << inner_->name() << " cannot change its reference";
     piece_ = piece;
     ++switches_;
+    switch_times_.push_back(in.t);
   }
   return inner_->Compute(in);
 }
@@ -227,7 +239,9 @@ void SpeedCommandController::WriteSummaryFields(JsonWriter* json) const {
     json->BeginArray().Value(gaits_->command.t_s[i]).Value(gaits_->command.v_mps[i]).EndArray();
   }
   json->EndArray();
+  json->Key("speed_command_switch").Value(SpeedSwitchName(when_));
   json->Key("speed_command_switches").Value(switches_);
+  json->Key("speed_command_switch_times").Value(switch_times_);
 }
 
 }  // namespace biped

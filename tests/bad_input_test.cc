@@ -454,6 +454,13 @@ INSTANTIATE_TEST_SUITE_P(
         BadInputCase{"simulate", "--gait_library={dir} --speed_command=0:0.5,x {outputs}", 2,
                      "--speed_command: piece 2 ('x') is not t:v",
                      LibraryFiles(std::string(kLibraryHeader) + kRow05 + kRow06)},
+        BadInputCase{"simulate", "--gait={gait} --speed_command_switch=immediate {outputs}", 2,
+                     "--speed_command_switch: only with --speed_command"},
+        BadInputCase{"simulate",
+                     "--gait_library={dir} --speed_command=0:0.5 --speed_command_switch=never "
+                     "{outputs}",
+                     2, "--speed_command_switch: unknown value 'never'",
+                     LibraryFiles(std::string(kLibraryHeader) + kRow05 + kRow06)},
         BadInputCase{"simulate", "--gait_library={dir}/none --speed_command=0:0.5 {outputs}", 2,
                      "{dir}/none/index.csv:0: "},
         BadInputCase{"simulate", "--gait_library={dir} --speed_command=0:0.5 {outputs}", 2,

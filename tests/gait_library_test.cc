@@ -187,7 +187,8 @@ TEST(SpeedCommandTest, ParsesPiecesAndRefusesMalformedOnes) {
 class SpeedCommandClosedLoopTest : public GaitLibraryTest {
  protected:
   SimulationResult Run(const std::string& command_text, Controller* plain = nullptr,
-                       int* switches = nullptr) {
+                       std::vector<double>* switch_times = nullptr,
+                       SpeedSwitch when = SpeedSwitch::kAtImpact) {
     SpeedCommand command;
     std::string why;
     EXPECT_TRUE(ParseSpeedCommand(command_text, &command, &why)) << why;
@@ -201,9 +202,10 @@ class SpeedCommandClosedLoopTest : public GaitLibraryTest {
     const RobotState target{start_gait.nodes.front().q, start_gait.nodes.front().qd};
     if (plain != nullptr) return Simulate(options, start, target, plain);
     SpeedCommandController controller(
-        std::make_unique<RhcController>(model_, start_gait, RhcOptions()), &gaits);
+        std::make_unique<RhcController>(model_, start_gait, RhcOptions()), &gaits, when);
     SimulationResult r = Simulate(options, start, target, &controller);
-    if (switches != nullptr) *switches = controller.switches();
+    EXPECT_EQ(controller.switches(), static_cast<int>(controller.switch_times().size()));
+    if (switch_times != nullptr) *switch_times = controller.switch_times();
     return r;
   }
   const BipedModel model_;
@@ -224,14 +226,29 @@ TEST_F(SpeedCommandClosedLoopTest, AConstantCommandAtALibrarySpeedIsTodaysRun) {
 }
 
 TEST_F(SpeedCommandClosedLoopTest, FollowsAFasterCommand) {
-  int switches = -1;
+  std::vector<double> switches;
   const SimulationResult slow = Run("0:0.5");
   const SimulationResult fast = Run("0:0.5,1:0.6", nullptr, &switches);
-  EXPECT_EQ(switches, 1);
+  // At the first impact after 1 s.
+  ASSERT_EQ(switches.size(), 1u);
+  const auto first_after =
+      std::find_if(fast.impacts.begin(), fast.impacts.end(),
+                   [](const ImpactRecord& impact) { return impact.t >= 1.0; });
+  ASSERT_NE(first_after, fast.impacts.end());
+  EXPECT_NEAR(switches[0], first_after->t, 1e-12);
+  EXPECT_GT(switches[0], 1.0 + 0.01);
   ASSERT_FALSE(fast.fell) << fast.fall_detail;
   // The last 2 s: at the 0.6 gait's speed within 5 %, and faster than 0.5.
   EXPECT_NEAR(fast.mean_speed_last_2s, 0.6, 0.05 * 0.6);
   EXPECT_GT(fast.mean_speed_last_2s, slow.mean_speed_last_2s + 0.05);
+}
+
+TEST_F(SpeedCommandClosedLoopTest, ImmediateSwitchesAtTheCommandsTime) {
+  std::vector<double> switches;
+  const SimulationResult r = Run("0:0.5,1:0.6", nullptr, &switches, SpeedSwitch::kImmediate);
+  ASSERT_EQ(switches.size(), 1u);
+  EXPECT_NEAR(switches[0], 1.0, 1e-9);  // a control call (t = k * 10 ms)
+  ASSERT_FALSE(r.fell) << r.fall_detail;
 }
 
 }  // namespace

@@ -118,6 +118,10 @@ DEFINE_string(speed_command, "",
               "the commanded speed, piecewise constant: t0:v0,t1:v1,... (s and m/s, t0 = 0, "
               "times strictly increasing, every v within the library's range); with "
               "--gait_library");
+DEFINE_string(speed_command_switch, "impact",
+              "when the reference becomes a new piece's gait: impact (at the first impact "
+              "at or after the piece's time: each step tracks one gait) | immediate (at the "
+              "first controller call at or after it, mid-step); with --speed_command");
 DEFINE_int32(rhc_max_iterations, biped::RhcOptions().max_iterations,
              "Ceres iteration limit per RHC solve (>= 1); hits are counted in the summary");
 
@@ -207,6 +211,10 @@ void ValidateFlags(const SimulationOptions& options) {
     tools::FlagError(FLAGS_gait_library.empty() ? "speed_command" : "gait_library",
                      std::string("only with --") +
                          (FLAGS_gait_library.empty() ? "gait_library" : "speed_command"));
+  }
+  if (FLAGS_speed_command.empty() &&
+      !gflags::GetCommandLineFlagInfoOrDie("speed_command_switch").is_default) {
+    tools::FlagError("speed_command_switch", "only with --speed_command");
   }
   if (!FLAGS_gait_library.empty() && !gflags::GetCommandLineFlagInfoOrDie("gait").is_default) {
     tools::FlagError("gait", "not with --gait_library (the library gives the gaits)");
@@ -388,7 +396,11 @@ int Run() {
   std::unique_ptr<Controller> controller =
       MakeController(FLAGS_controller, commanded ? commanded->gaits.front() : gait);
   if (commanded) {
-    controller = std::make_unique<SpeedCommandController>(std::move(controller), &*commanded);
+    const SpeedSwitch when =
+        ParseChoice("speed_command_switch", FLAGS_speed_command_switch,
+                    {SpeedSwitch::kAtImpact, SpeedSwitch::kImmediate}, SpeedSwitchName);
+    controller =
+        std::make_unique<SpeedCommandController>(std::move(controller), &*commanded, when);
   }
   const InitialState start = StartState(gait);
   const Gait& target = commanded ? commanded->gaits.back() : gait;

@@ -12,9 +12,12 @@
 // A speed command is piecewise constant: "t0:v0,t1:v1,..." with t0 = 0 and
 // the times strictly increasing; v_i holds on [t_i, t_{i+1}).
 // SpeedCommandController hands the controller it wraps the gait of the
-// commanded speed (Controller::SetReference) at the first call at or after
-// each t_i; the controller's nearest-state match by the hip's x (§3.2) then
-// finds the phase on the new gait.
+// commanded speed (Controller::SetReference): by default at the first impact
+// at or after t_i (SpeedSwitch::kAtImpact: every step tracks one gait, from
+// its post-impact state), or at the first call at or after t_i
+// (kImmediate: mid-step; the controller's nearest-state match by the hip's
+// x (§3.2) then finds the phase on the new gait, a time-indexed PD's
+// reference jumps to the new gait's posture at the same time since impact).
 #ifndef BIPED_GAIT_LIBRARY_H_
 #define BIPED_GAIT_LIBRARY_H_
 
@@ -79,25 +82,34 @@ struct CommandedGaits {
   std::vector<Gait> gaits;  // one per piece
 };
 
+enum class SpeedSwitch { kAtImpact, kImmediate };
+const char* SpeedSwitchName(SpeedSwitch when);  // "impact", "immediate"
+
 // Wraps a controller built on gaits->gaits[0] and switches its reference to
 // each piece's gait as the command says.  `gaits` must outlive it.
 class SpeedCommandController : public Controller {
  public:
-  SpeedCommandController(std::unique_ptr<Controller> inner, const CommandedGaits* gaits);
+  SpeedCommandController(std::unique_ptr<Controller> inner, const CommandedGaits* gaits,
+                         SpeedSwitch when = SpeedSwitch::kAtImpact);
 
   std::string name() const override { return inner_->name(); }
   bool continuous() const override { return inner_->continuous(); }
   Vec5<double> Compute(const ControllerInput& in) override;
-  // The inner controller's fields, then speed_command ([[t_s, v_mps], ...])
-  // and speed_command_switches (reference changes made).
+  // The inner controller's fields, then speed_command ([[t_s, v_mps], ...]),
+  // speed_command_switch (its SpeedSwitchName) and speed_command_switches
+  // (the reference changes made, with their times: speed_command_switch_times).
   void WriteSummaryFields(JsonWriter* json) const override;
   int switches() const { return switches_; }
+  const std::vector<double>& switch_times() const { return switch_times_; }
 
  private:
   std::unique_ptr<Controller> inner_;
   const CommandedGaits* gaits_;
+  SpeedSwitch when_;
   int piece_ = 0;
   int switches_ = 0;
+  int last_steps_ = 0;
+  std::vector<double> switch_times_;
 };
 
 }  // namespace biped
