@@ -28,6 +28,7 @@ sys.path.insert(0, os.path.join(TOOLS, "experiments"))
 from biped_experiments import kinematics, limits, pd_readings, protocol, robustness  # noqa: E402
 
 MAKE_REPORT = os.path.join(TOOLS, "experiments", "make_report.py")
+import speed_command  # noqa: E402  tools/experiments/speed_command.py
 
 
 def take_flag(name):
@@ -279,6 +280,78 @@ class RobustnessTest(unittest.TestCase):
         self.assertLess(abs(h1 - h0), 1e-9)
 
 
+def make_speed_command():
+    """speed_command.py's JSON for one RHC run that follows 0.5 -> 0.8 and
+    one PD run that falls, and the settings' constant-speed runs."""
+    def piece(t, v, windows, speeds, ends, reach):
+        return {"t_s": t, "v_mps": v, "window_means_mps": windows, "step_speeds_mps": speeds,
+                "step_end_times_s": ends, "reach_time_s": reach,
+                "within_limit": reach is not None and reach <= 3.0}
+    rhc = {"controller": "rhc", "contact": "pinned", "switch": "impact", "switch_times_s": [4.3],
+           "push_time_s": None, "push_ns": 0.0, "fell": False, "fall_reason": None,
+           "fall_time_s": None, "steps": 12,
+           "solve_us": {"median": 18.25, "p99": 101.0, "max": 400.0},
+           "pieces": [piece(0, 0.5, [0.5, 0.5], [0.5, 0.5], [0.9, 1.8], 0.9),
+                      piece(4, 0.8, [0.7, 0.79], [0.6, 0.78, 0.79], [4.3, 4.9, 5.5], 2.75)]}
+    pd = {"controller": "pd", "contact": "unilateral", "switch": "immediate",
+          "switch_times_s": [4.0], "push_time_s": 4.0, "push_ns": 40.0, "fell": True,
+          "fall_reason": "slip", "fall_time_s": 4.01, "steps": 4,
+          "solve_us": {"median": 0.06, "p99": 0.1, "max": 1.0},
+          "pieces": [piece(0, 0.5, [0.5, 0.5], [0.5], [0.9], 0.9),
+                     piece(4, 0.8, [None, None], [], [], None)]}
+    return {"gait_library": "data/gait_library", "library_speeds_mps": [0.3, 1.0],
+            "speed_command": [[0, 0.5], [4, 0.8]], "duration_s": 8.0, "push_ns": 40.0,
+            "controllers": ["rhc", "pd"], "contacts": ["pinned", "unilateral"],
+            "switches": ["impact", "immediate"], "tolerance": 0.05, "window_s": 2.0,
+            "reach_limit_s": 3.0, "runs": {"rhc_pinned_impact_nopush": rhc,
+                                           "pd_unilateral_immediate_push4": pd},
+            "constant": {"rhc_constant0.8": {"controller": "rhc", "v_mps": 0.8,
+                                             "contact": "pinned", "fell": False,
+                                             "fall_reason": None, "fall_time_s": None,
+                                             "mean_speed_last_2s": 0.72}},
+            "simulate_runs": 3, "elapsed_s": 1.5}
+
+
+class SpeedCommandMeasureTest(unittest.TestCase):
+    """speed_command.measure on a made-up walk: the hip at 0.5 m/s, then
+    steps of 0.6, 0.7, 0.78, 0.79 m/s after a command of 0.8 at 2 s."""
+
+    def walk(self, fell=False):
+        impacts, speeds = [1.0, 2.0, 2.5, 3.0, 3.5, 4.0], [0.5, 0.5, 0.6, 0.7, 0.78, 0.79]
+        ts, xs, t, x = [0.0], [0.0], 0.0, 0.0
+        for end, v in zip(impacts, speeds):
+            while t < end - 1e-9:
+                t = round(t + 0.01, 10)
+                x += 0.01 * v
+                ts.append(t)
+                xs.append(x)
+        summary = {"fell": fell, "fall_time": 3.2 if fell else None, "impact_times": impacts}
+        return summary, {"t": ts, "hip_x": xs}
+
+    def test_windows_steps_and_the_time_to_within_5_percent(self):
+        summary, columns = self.walk()
+        pieces = speed_command.measure(summary, columns, [(0, 0.5), (2, 0.8)], 4.0)
+        self.assertEqual(len(pieces), 2)
+        self.assertAlmostEqual(pieces[0]["window_means_mps"][0], 0.5)
+        # [2, 4) s: a window runs on past the next change.
+        self.assertAlmostEqual(pieces[0]["window_means_mps"][1], (0.3 + 0.35 + 0.39 + 0.395) / 2)
+        self.assertAlmostEqual(pieces[1]["window_means_mps"][0], (0.3 + 0.35 + 0.39 + 0.395) / 2)
+        self.assertIsNone(pieces[1]["window_means_mps"][1])  # past the run's end
+        self.assertEqual([round(v, 6) for v in pieces[1]["step_speeds_mps"]],
+                         [0.6, 0.7, 0.78, 0.79])
+        # 0.78 is the first within 5 % of 0.8 for good: its step ends at 3.5 s.
+        self.assertAlmostEqual(pieces[1]["reach_time_s"], 1.5)
+        self.assertTrue(pieces[1]["within_limit"])
+        self.assertAlmostEqual(pieces[0]["reach_time_s"], 1.0)
+
+    def test_a_fall_ends_the_piece(self):
+        summary, columns = self.walk(fell=True)
+        pieces = speed_command.measure(summary, columns, [(0, 0.5), (2, 0.8)], 4.0)
+        self.assertIsNone(pieces[1]["reach_time_s"])
+        self.assertIsNone(pieces[1]["window_means_mps"][0])
+        self.assertEqual(len(pieces[1]["step_speeds_mps"]), 2)  # the steps before 3.2 s
+
+
 class MakeReportTest(unittest.TestCase):
 
     def setUp(self):
@@ -318,11 +391,11 @@ class MakeReportTest(unittest.TestCase):
         with open(self.robustness_path, "w") as f:
             json.dump(self.robustness, f)
 
-    def make_report(self):
+    def make_report(self, extra=()):
         return subprocess.run(
             [sys.executable, MAKE_REPORT, f"--results={self.results_path}",
              f"--pd_study={self.study_path}", f"--figures={self.manifest_path}",
-             f"--robustness={self.robustness_path}", f"--out={self.report_path}"],
+             f"--robustness={self.robustness_path}", f"--out={self.report_path}"] + list(extra),
             capture_output=True, text=True)
 
     def assert_fails_naming(self, *fragments):
@@ -391,6 +464,34 @@ class MakeReportTest(unittest.TestCase):
         self.assertIn("123 simulations", report)
         self.assertIn("Survival above a fall", report)
         self.assertIn("`rhc` (backward 0.00).", report)
+
+    def test_speed_command_section_only_with_its_flag(self):
+        self.assertNotIn("## Following a speed command", self.report())
+        path = os.path.join(self.folder, "speed_command.json")
+        doc = make_speed_command()
+        with open(path, "w") as f:
+            json.dump(doc, f)
+        done = self.make_report([f"--speed_command={path}"])
+        self.assertEqual(done.returncode, 0, done.stderr)
+        with open(self.report_path) as f:
+            report = f.read()
+        self.assertIn("## Following a speed command", report)
+        self.assertIn("| `rhc` | pinned | impact | — | no | 0.700 (-12.5 %) | 0.790 (-1.3 %) | "
+                      "**2.75** |", report)
+        self.assertIn("| `pd` | unilateral | immediate | 40 N·s at 4 s | slip at 4.01 s | — | — "
+                      "| not reached |", report)
+        self.assertIn("`rhc` pinned impact: 0.5 → 0.500 m/s (+0.0 %), 0.8 → 0.790 m/s", report)
+        self.assertIn("`rhc` at 0.8: 0.720 (-10.0 %)", report)
+        self.assertIn("`rhc` median 18.2 … 18.2, p99 101 … 101", report)
+        del doc["runs"]["rhc_pinned_impact_nopush"]["pieces"][1]["reach_time_s"]
+        with open(path, "w") as f:
+            json.dump(doc, f)
+        os.remove(self.report_path)
+        done = self.make_report([f"--speed_command={path}"])
+        self.assertEqual(done.returncode, 2, done.stderr)
+        self.assertIn(f"{path}: runs.rhc_pinned_impact_nopush.pieces.1.reach_time_s: missing",
+                      done.stderr)
+        self.assertFalse(os.path.exists(self.report_path))
 
     def test_missing_robustness(self):
         self.write_inputs()

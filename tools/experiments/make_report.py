@@ -25,6 +25,7 @@ from biped_experiments.markdown import g4, table
 from biped_experiments.results import Node
 import fidelity_sections
 import robustness_section
+import speed_command_section
 
 # The paper's numbers (§4, Table 2): the only values not read from our tools.
 PAPER = {
@@ -688,11 +689,12 @@ def figures_section(manifest, manifest_path, report_dir):
 
 
 def build_report(results_path, study_path, figures_path, report_dir, job_started_at,
-                 robustness_path):
+                 robustness_path, speed_command_path=""):
     node = Node.read(results_path)
     study = Node.read(study_path)
     manifest = Node.read(figures_path)
     robust = Node.read(robustness_path)
+    speed = Node.read(speed_command_path) if speed_command_path else None
     results = Results(node)
     gaits = node["gaits"]
     for label in ("literal", "landing"):  # the gait files exist and read
@@ -722,6 +724,7 @@ def build_report(results_path, study_path, figures_path, report_dir, job_started
         fidelity_sections.hip_or_com_section(manifest, PAPER),
         limits_section(results, limits),
         robustness_section.robustness_section(robust, manifest),
+        speed_command_section.speed_command_section(speed) if speed else None,
         experiments_section(results),
         pd_section(results),
         observations_section(results, limits, gaits),
@@ -737,6 +740,9 @@ def main():
     parser.add_argument("--figures", default="report/figures/figures.json")
     parser.add_argument("--robustness", default="report/robustness.json",
                         help="the robustness analysis (experiments.py reproduce, robustness.py)")
+    parser.add_argument("--speed_command", default="",
+                        help="the speed command experiment (speed_command.py); empty: no "
+                             "section")
     parser.add_argument("--out", default="report/REPORT.md")
     parser.add_argument("--job_started_at", type=float, default=None,
                         help="epoch seconds when the job started after the build (optional)")
@@ -744,7 +750,7 @@ def main():
     try:
         text = build_report(a.results, a.pd_study, a.figures,
                             os.path.dirname(os.path.abspath(a.out)), a.job_started_at,
-                            a.robustness)
+                            a.robustness, a.speed_command)
     except files.InputError as e:
         files.fail(e)
     files.write_text_atomically(a.out, text)

@@ -25,7 +25,10 @@ What is measured, per run and per piece of the command (from t_c, speed v):
                 ends the piece before it);
   within 3 s    reach time <= 3 s.
 and the fall (reason, time) and the RHC's solve times (median, p99, max, µs;
-summary solve_us).  A bad flag or a missing/malformed library index: one line
+summary solve_us).  Beside them, "constant": each setting (pinned foot)
+started on the gait of each commanded speed with that speed held, its mean
+speed over the last 2 s (summary mean_speed_last_2s): the speed the setting
+walks at on that gait, change or no change.  A bad flag or a missing/malformed library index: one line
 naming it, exit 2; a tool failure: one line naming the run, exit 1.
 """
 import bisect
@@ -40,7 +43,8 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 from biped_experiments import cli, files, protocol  # noqa: E402
 from biped_experiments.runner import (ExperimentError, SimulationRunner,  # noqa: E402
-                                      add_backend_flags, backend_from_flags, tool_path)
+                                      add_backend_flags, backend_from_flags, run_command,
+                                      tool_path)
 
 COMMAND = "0:0.5,4:0.8,8:0.4"
 DURATION_S = 12.0
@@ -215,6 +219,13 @@ def main():
                     name = (f"{label}_{contact}_{switch}_" +
                             ("nopush" if push is None else f"push{push:g}"))
                     planned[name] = (label, contact, switch, push, flags)
+    # Each setting on each commanded speed's gait, the speed held.
+    constant = {}
+    for label in controllers:
+        for v in sorted({v for _, v in command}):
+            flags = dict(protocol.CONTROLLERS[label].flags)
+            flags.update({"contact": "pinned", "duration_s": a.duration_s})
+            constant[f"{label}_constant{v:g}"] = (label, v, flags)
     started = time.time()
     with tempfile.TemporaryDirectory() as scratch:
         runs_dir = a.runs_dir or scratch
@@ -223,7 +234,15 @@ def main():
             with backend_from_flags(a) as backend:
                 runner = LibraryRunner(simulate, a.gait_library, a.speed_command, runs_dir,
                                        backend)
-                summaries = runner.run_many({n: p[-1] for n, p in planned.items()})
+                # One map over the backend for every run.
+                commands = {name: runner.command(name, p[-1]) for name, p in planned.items()}
+                for name, (label, v, flags) in constant.items():
+                    held = LibraryRunner(simulate, a.gait_library, f"0:{v!r}", runs_dir,
+                                         backend)
+                    commands[name] = held.command(name, flags)
+                done = backend.map(run_command, list(commands.values()))
+                summaries = {name: SimulationRunner._summary(name, commands[name], *result)
+                             for name, result in zip(commands, done)}
             runs = {}
             for name, (label, contact, switch, push, flags) in planned.items():
                 s = summaries[name]
@@ -238,6 +257,13 @@ def main():
                     "solve_us": s["solve_us"],
                     "pieces": measure(s, columns, command, a.duration_s),
                 }
+            constant_runs = {
+                name: {"controller": label, "v_mps": v, "contact": "pinned",
+                       "fell": summaries[name]["fell"],
+                       "fall_reason": summaries[name]["fall_reason"],
+                       "fall_time_s": summaries[name]["fall_time"],
+                       "mean_speed_last_2s": summaries[name]["mean_speed_last_2s"]}
+                for name, (label, v, _) in constant.items()}
         except ExperimentError as e:
             print(f"speed_command: {e}", file=sys.stderr)
             sys.exit(1)
@@ -250,7 +276,8 @@ def main():
         "duration_s": a.duration_s, "push_ns": a.push_ns, "controllers": controllers,
         "contacts": contacts, "switches": switches,
         "tolerance": TOLERANCE, "window_s": WINDOW_S, "reach_limit_s": REACH_LIMIT_S,
-        "runs": runs, "simulate_runs": len(planned),
+        "runs": runs, "constant": constant_runs,
+        "simulate_runs": len(planned) + len(constant),
         "elapsed_s": time.time() - started,
     }
     files.write_text_atomically(a.out, json.dumps(doc, indent=1) + "\n")

@@ -35,8 +35,19 @@ echo "== The PD study ($(elapsed) s so far)" >&2
 echo "== Figures ($(elapsed) s so far)" >&2
 "$python" tools/plotting/plot_report.py --jobs="$jobs" --results=report/results.json \
   --runs_dir="$runs_dir/runs" --out_dir=report/figures --robustness=report/robustness.json
+# The speed command experiment needs the gait library (data/gait_library/,
+# made by tools/experiments/gait_library.py): without it, no section.
+speed_command_flag=""
+if [ -f data/gait_library/index.csv ]; then
+  echo "== The speed command ($(elapsed) s so far)" >&2
+  "$python" tools/experiments/speed_command.py --jobs="$jobs" --build_dir=build \
+    --gait_library=data/gait_library --runs_dir="$runs_dir/speed_command" \
+    --out=report/speed_command.json
+  speed_command_flag="--speed_command=report/speed_command.json"
+fi
 echo "== Report ($(elapsed) s so far)" >&2
 "$python" tools/experiments/make_report.py --results=report/results.json \
   --pd_study=report/pd_study.json --figures=report/figures/figures.json \
-  --robustness=report/robustness.json --out=report/REPORT.md --job_started_at="$started_at"
+  --robustness=report/robustness.json --out=report/REPORT.md --job_started_at="$started_at" \
+  $speed_command_flag
 echo "== Done: report/REPORT.md; the job after the build took $(elapsed) s" >&2
