@@ -179,6 +179,9 @@ def main():
         cli.flag_error("duration_s", "must be in (0, 1e5]")
     if not 0 <= a.push_ns < float("inf"):
         cli.flag_error("push_ns", "must be a finite number >= 0")
+    out_dir = os.path.dirname(os.path.abspath(a.out))
+    if not os.path.isdir(out_dir) or os.path.isdir(a.out):
+        cli.flag_error("out", f"'{a.out}' is not a file in an existing folder")
     controllers = a.controllers.split(",")
     for label in controllers:
         if label not in protocol.CONTROLLERS:
