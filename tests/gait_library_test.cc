@@ -101,8 +101,10 @@ TEST_F(GaitLibraryTest, ReadsTheIndexAndItsGaits) {
 
 TEST_F(GaitLibraryTest, NamesTheFileAndLineOfBadInput) {
   const std::string header = std::string(kGaitLibraryIndexHeader) + "\n";
-  const std::string row5 = "0.5," + FormatDouble(library_.gaits[0].T_s) + ",0,0,0,0,0,gait_vd0.50.csv\n";
-  const std::string row6 = "0.6," + FormatDouble(library_.gaits[1].T_s) + ",0,0,0,0,0,gait_vd0.60.csv\n";
+  const std::string row5 =
+      "0.5," + FormatDouble(library_.gaits[0].T_s) + ",0,0,0,0,0,gait_vd0.50.csv\n";
+  const std::string row6 =
+      "0.6," + FormatDouble(library_.gaits[1].T_s) + ",0,0,0,0,0,gait_vd0.60.csv\n";
   std::string dir = LibraryWithIndex("unsorted", header + row6 + row5);
   EXPECT_EQ(ReadError(dir).rfind(dir + "/index.csv:3: vd_mps 0.5 not above", 0), 0u)
       << ReadError(dir);

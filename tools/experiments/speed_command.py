@@ -28,8 +28,8 @@ and the fall (reason, time) and the RHC's solve times (median, p99, max, µs;
 summary solve_us).  Beside them, "constant": each setting (pinned foot)
 started on the gait of each commanded speed with that speed held, its mean
 speed over the last 2 s (summary mean_speed_last_2s): the speed the setting
-walks at on that gait, change or no change.  A bad flag or a missing/malformed library index: one line
-naming it, exit 2; a tool failure: one line naming the run, exit 1.
+walks at on that gait, change or no change.  A bad flag or a missing/malformed
+library index: one line naming it, exit 2; a tool failure: one line naming the run, exit 1.
 """
 import bisect
 import json

@@ -60,7 +60,8 @@ def speed_command_section(doc):
         rows.append(row)
     lines = [
         "## Following a speed command", "",
-        f"`tools/experiments/speed_command.py` on the gait library `{doc['gait_library'].string()}` "
+        "`tools/experiments/speed_command.py` on the gait library "
+        f"`{doc['gait_library'].string()}` "
         f"({g4(doc['library_speeds_mps'][0].num())} … {g4(doc['library_speeds_mps'][1].num())} "
         "m/s): `simulate --gait_library --speed_command="
         + ",".join(f"{t:g}:{v:g}" for t, v in command) +
@@ -88,7 +89,8 @@ def speed_command_section(doc):
             speeds = steady_speeds(piece)
             if speeds:
                 v = piece["v_mps"].num()
-                parts.append(f"{v:g} → {speeds[-1]:.3f} m/s ({100 * (speeds[-1] - v) / v:+.1f} %)")
+                error = 100 * (speeds[-1] - v) / v
+                parts.append(f"{v:g} → {speeds[-1]:.3f} m/s ({error:+.1f} %)")
         settled.append(f"`{run['controller'].string()}` {run['contact'].string()} "
                        f"{run['switch'].string()}: " + ", ".join(parts))
     if settled:
