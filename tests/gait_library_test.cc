@@ -164,6 +164,36 @@ TEST_F(GaitLibraryTest, AtALibrarySpeedTheGaitItselfBetweenTheBlend) {
   }
 }
 
+// SetReference(gait, vd) on an RHC built on another gait and vd solves as
+// an RHC built on `gait` with vd: the same torque from the same state.
+TEST_F(GaitLibraryTest, RhcSetReferenceIsTheRhcOfTheNewGait) {
+  const BipedModel model;
+  const Gait& slow = library_.gaits[0].gait;
+  const Gait& fast = library_.gaits[1].gait;
+  RhcOptions options;
+  RhcController switched(model, slow, options);
+  options.vd_mps = 0.6;
+  RhcController built(model, fast, options);
+  ASSERT_TRUE(switched.SetReference(fast, 0.6));
+  for (int k : {0, 10, 25}) {
+    ControllerInput in;
+    in.t = k * 0.01;
+    in.q = fast.nodes[k].q;
+    in.qd = fast.nodes[k].qd;
+    const Vec5<double> u = switched.Compute(in);
+    const Vec5<double> expected = built.Compute(in);
+    EXPECT_LT((u - expected).cwiseAbs().maxCoeff(), 1e-6) << k << ": " << u.transpose()
+                                                           << " vs " << expected.transpose();
+    EXPECT_EQ(switched.last_reference(), built.last_reference());
+  }
+  // And differs from the RHC that kept the slow gait.
+  RhcController kept(model, slow, RhcOptions());
+  ControllerInput in;
+  in.q = fast.nodes[10].q;
+  in.qd = fast.nodes[10].qd;
+  EXPECT_GT((kept.Compute(in) - built.Compute(in)).cwiseAbs().maxCoeff(), 1e-3);
+}
+
 TEST(SpeedCommandTest, ParsesPiecesAndRefusesMalformedOnes) {
   SpeedCommand c;
   std::string why;
@@ -225,6 +255,20 @@ TEST_F(SpeedCommandClosedLoopTest, AConstantCommandAtALibrarySpeedIsTodaysRun) {
     EXPECT_NEAR(r.impacts[k].step_length_m, expected.impacts[k].step_length_m, 1e-9);
   }
   EXPECT_NEAR(r.mean_speed_last_2s, expected.mean_speed_last_2s, 1e-9);
+}
+
+// A change to the same speed mid-step hands the RHC the same gait again
+// (SetReference): the run goes on as if nothing happened.
+TEST_F(SpeedCommandClosedLoopTest, ACommandToTheSameSpeedChangesNothing) {
+  const SimulationResult expected = Run("0:0.5");
+  std::vector<double> switches;
+  const SimulationResult r = Run("0:0.5,1.505:0.5", nullptr, &switches, SpeedSwitch::kImmediate);
+  ASSERT_EQ(switches.size(), 1u);
+  ASSERT_EQ(r.impacts.size(), expected.impacts.size());
+  for (size_t k = 0; k < r.impacts.size(); ++k) {
+    EXPECT_EQ(r.impacts[k].t, expected.impacts[k].t);
+    EXPECT_EQ(r.impacts[k].plus.qd, expected.impacts[k].plus.qd);
+  }
 }
 
 TEST_F(SpeedCommandClosedLoopTest, FollowsAFasterCommand) {
