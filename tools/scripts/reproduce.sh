@@ -36,8 +36,13 @@ echo "== Figures ($(elapsed) s so far)" >&2
 "$python" tools/plotting/plot_report.py --jobs="$jobs" --results=report/results.json \
   --runs_dir="$runs_dir/runs" --out_dir=report/figures --robustness=report/robustness.json \
   --gait_library=report/gait_library
+echo "== The speed command ($(elapsed) s so far)" >&2
+"$python" tools/experiments/speed_command.py --jobs="$jobs" --build_dir=build \
+  --gait_library=data/gait_library --runs_dir="$runs_dir/speed_command" \
+  --out=report/speed_command.json
 echo "== Report ($(elapsed) s so far)" >&2
 "$python" tools/experiments/make_report.py --results=report/results.json \
   --pd_study=report/pd_study.json --figures=report/figures/figures.json \
-  --robustness=report/robustness.json --out=report/REPORT.md --job_started_at="$started_at"
+  --robustness=report/robustness.json --out=report/REPORT.md --job_started_at="$started_at" \
+  --speed_command=report/speed_command.json
 echo "== Done: report/REPORT.md; the job after the build took $(elapsed) s" >&2
