@@ -18,7 +18,7 @@
 //   const std::array<double, kNumResiduals>& lower() const, upper() const;
 //   template <typename T> bool operator()(const T* x1, ..., T* values) const;
 // so that CreateAutoDiff(new C(...)) is its values' autodiff cost function.
-// EqualToZero and JointBox below provide lower() and upper() for the common
+// EqualToZero, AtLeast and JointBox below provide lower() and upper() for the common
 // cases.
 #ifndef BIPED_RESIDUALS_CONSTRAINT_H_
 #define BIPED_RESIDUALS_CONSTRAINT_H_
@@ -26,6 +26,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 #include "biped/model.h"
@@ -77,6 +78,22 @@ class EqualToZero {
 
  private:
   std::array<double, kNumValues> zero_ = {};
+};
+
+// The bounds of a one-sided constraint, every value v(x) >= least: a base of
+// the lower-bound functors.
+template <int kNumValues>
+class AtLeast {
+ public:
+  explicit AtLeast(double least) {
+    lower_.fill(least);
+    upper_.fill(std::numeric_limits<double>::infinity());
+  }
+  const std::array<double, kNumValues>& lower() const { return lower_; }
+  const std::array<double, kNumValues>& upper() const { return upper_; }
+
+ private:
+  std::array<double, kNumValues> lower_, upper_;
 };
 
 // The bounds of a box on 5 values (per joint): a base of the box functors.

@@ -27,7 +27,6 @@
 #define BIPED_RESIDUALS_INTERPOLATED_FOOT_HEIGHT_CONSTRAINT_H_
 
 #include <array>
-#include <limits>
 #include <utility>
 
 #include "biped/model.h"
@@ -49,7 +48,7 @@ struct LandingProfile {
   }
 };
 
-class InterpolatedFootHeightConstraint {
+class InterpolatedFootHeightConstraint : public AtLeast<4> {
  public:
   static constexpr ConstraintKind kKind = ConstraintKind::kLowerBound;
   static constexpr int kNumResiduals = 4;
@@ -60,7 +59,7 @@ class InterpolatedFootHeightConstraint {
   // (j >= N/2).
   InterpolatedFootHeightConstraint(const BipedModel* model, int num_intervals, int interval,
                                    const LandingProfile& profile)
-      : model_(model), num_intervals_(num_intervals), interval_(interval),
+      : AtLeast(0.0), model_(model), num_intervals_(num_intervals), interval_(interval),
         stencil_(interval == num_intervals - 1 ? Stencil::kLast : Stencil::kInterior),
         landing_(2 * interval >= num_intervals), profile_(profile) {
     CHECK_GE(num_intervals, 4);
@@ -116,9 +115,6 @@ class InterpolatedFootHeightConstraint {
     return true;
   }
 
-  const std::array<double, kNumResiduals>& lower() const { return lower_; }
-  const std::array<double, kNumResiduals>& upper() const { return upper_; }
-
  private:
   const BipedModel* model_;
   int num_intervals_;
@@ -126,10 +122,6 @@ class InterpolatedFootHeightConstraint {
   Stencil stencil_;
   bool landing_;
   LandingProfile profile_;
-  std::array<double, kNumResiduals> lower_ = {};
-  std::array<double, kNumResiduals> upper_ = {
-      std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
-      std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
 };
 
 }  // namespace biped

@@ -14,7 +14,6 @@
 #define BIPED_RESIDUALS_NORMAL_FORCE_CONSTRAINT_H_
 
 #include <array>
-#include <limits>
 #include <utility>
 
 #include "biped/model.h"
@@ -23,7 +22,7 @@
 
 namespace biped {
 
-class NormalForceConstraint {
+class NormalForceConstraint : public AtLeast<1> {
  public:
   static constexpr ConstraintKind kKind = ConstraintKind::kLowerBound;
   static constexpr int kNumResiduals = 1;
@@ -31,7 +30,7 @@ class NormalForceConstraint {
   static constexpr double kNewtonsPerUnit = 1000.0;
 
   NormalForceConstraint(const BipedModel* model, int num_intervals, double min_force_n)
-      : model_(model), num_intervals_(num_intervals), lower_{min_force_n / kNewtonsPerUnit} {}
+      : AtLeast(min_force_n / kNewtonsPerUnit), model_(model), num_intervals_(num_intervals) {}
 
   template <typename T>
   bool operator()(const T* q_prev, const T* q, const T* q_next, const T* duration,
@@ -44,14 +43,9 @@ class NormalForceConstraint {
     return true;
   }
 
-  const std::array<double, kNumResiduals>& lower() const { return lower_; }
-  const std::array<double, kNumResiduals>& upper() const { return upper_; }
-
  private:
   const BipedModel* model_;
   int num_intervals_;
-  std::array<double, kNumResiduals> lower_;
-  std::array<double, kNumResiduals> upper_ = {std::numeric_limits<double>::infinity()};
 };
 
 }  // namespace biped

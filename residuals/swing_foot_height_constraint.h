@@ -12,7 +12,6 @@
 #define BIPED_RESIDUALS_SWING_FOOT_HEIGHT_CONSTRAINT_H_
 
 #include <array>
-#include <limits>
 #include <utility>
 
 #include "biped/model.h"
@@ -21,14 +20,14 @@
 
 namespace biped {
 
-class SwingFootHeightConstraint {
+class SwingFootHeightConstraint : public AtLeast<1> {
  public:
   static constexpr ConstraintKind kKind = ConstraintKind::kLowerBound;
   static constexpr int kNumResiduals = 1;
   using ParameterSizes = std::integer_sequence<int, 5>;
 
   SwingFootHeightConstraint(const BipedModel* model, double min_height_m)
-      : model_(model), lower_{min_height_m} {}
+      : AtLeast(min_height_m), model_(model) {}
 
   template <typename T>
   bool operator()(const T* q, T* height) const {
@@ -36,13 +35,8 @@ class SwingFootHeightConstraint {
     return true;
   }
 
-  const std::array<double, kNumResiduals>& lower() const { return lower_; }
-  const std::array<double, kNumResiduals>& upper() const { return upper_; }
-
  private:
   const BipedModel* model_;
-  std::array<double, kNumResiduals> lower_;
-  std::array<double, kNumResiduals> upper_ = {std::numeric_limits<double>::infinity()};
 };
 
 }  // namespace biped

@@ -13,7 +13,6 @@
 #define BIPED_RESIDUALS_TOUCHDOWN_VELOCITY_CONSTRAINT_H_
 
 #include <array>
-#include <limits>
 #include <utility>
 
 #include "biped/model.h"
@@ -22,14 +21,14 @@
 
 namespace biped {
 
-class TouchdownVelocityConstraint {
+class TouchdownVelocityConstraint : public AtLeast<1> {
  public:
   static constexpr ConstraintKind kKind = ConstraintKind::kLowerBound;
   static constexpr int kNumResiduals = 1;
   using ParameterSizes = std::integer_sequence<int, 5, 5, 5, 1>;
 
   TouchdownVelocityConstraint(const BipedModel* model, int num_intervals, double min_speed_mps)
-      : model_(model), num_intervals_(num_intervals), lower_{min_speed_mps} {}
+      : AtLeast(min_speed_mps), model_(model), num_intervals_(num_intervals) {}
 
   template <typename T>
   bool operator()(const T* q_back2, const T* q_back1, const T* q, const T* duration,
@@ -40,14 +39,9 @@ class TouchdownVelocityConstraint {
     return true;
   }
 
-  const std::array<double, kNumResiduals>& lower() const { return lower_; }
-  const std::array<double, kNumResiduals>& upper() const { return upper_; }
-
  private:
   const BipedModel* model_;
   int num_intervals_;
-  std::array<double, kNumResiduals> lower_;
-  std::array<double, kNumResiduals> upper_ = {std::numeric_limits<double>::infinity()};
 };
 
 }  // namespace biped
