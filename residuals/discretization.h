@@ -77,6 +77,20 @@ Vec5<T> ToVec5(const T* v) {
   return Eigen::Map<const Vec5<T>>(v);
 }
 
+// The ground reaction (f1h, f1v) at an interior node j of a gait of N
+// intervals, by the inverse dynamics of the whole robot with qd(j), qdd(j) of
+// eq. 13-14 and no external force (the friction cost's f1h, the normal-force
+// constraint's f1v).
+template <typename T>
+Vec2<T> NodeGroundReaction(const BipedModel& model, int num_intervals, const T* q_prev,
+                           const T* q, const T* q_next, const T& duration) {
+  const T dt = duration / double(num_intervals);
+  Vec5<T> qd, qdd;
+  CentralDerivatives(q_prev, q, q_next, dt, &qd, &qdd);
+  const Vec2<T> no_force(T(0.0), T(0.0));
+  return model.GroundReaction(ToVec5(q), qd, qdd, no_force);
+}
+
 // w_j of eq. 15 / eq. 30, a function of the (possibly variable) duration of
 // the discretized interval: T for the gait, Tc for the RHC.
 class NodeWeight {

@@ -35,11 +35,8 @@ class NormalForceConstraint : public AtLeast<1> {
   template <typename T>
   bool operator()(const T* q_prev, const T* q, const T* q_next, const T* duration,
                   T* force) const {
-    const T dt = duration[0] / double(num_intervals_);
-    Vec5<T> qd, qdd;
-    CentralDerivatives(q_prev, q, q_next, dt, &qd, &qdd);
-    const Vec2<T> no_force(T(0.0), T(0.0));
-    force[0] = model_->GroundReaction(ToVec5(q), qd, qdd, no_force)(1) / kNewtonsPerUnit;
+    force[0] = NodeGroundReaction(*model_, num_intervals_, q_prev, q, q_next, duration[0])(1) /
+               kNewtonsPerUnit;
     return true;
   }
 
