@@ -36,15 +36,6 @@ std::vector<std::string> ColumnNames() {
   return names;
 }
 
-std::vector<std::string> SplitCsv(const std::string& line) {
-  std::vector<std::string> fields;
-  std::stringstream stream(line);
-  std::string field;
-  while (std::getline(stream, field, ',')) fields.push_back(field);
-  if (!line.empty() && line.back() == ',') fields.push_back("");
-  return fields;
-}
-
 Vec5<double> Hermite(double s, double h, const Vec5<double>& p0, const Vec5<double>& m0,
                      const Vec5<double>& p1, const Vec5<double>& m1) {
   const double s2 = s * s, s3 = s2 * s;

@@ -14,15 +14,6 @@ constexpr size_t kMaxIndexBytes = 1 << 20;
 constexpr double kSameSpeed_mps = 1e-9;
 constexpr double kRelativeTolerance = 1e-6;
 
-std::vector<std::string> SplitCsv(const std::string& line) {
-  std::vector<std::string> fields;
-  std::stringstream s(line);
-  std::string field;
-  while (std::getline(s, field, ',')) fields.push_back(field);
-  if (!line.empty() && line.back() == ',') fields.push_back("");
-  return fields;
-}
-
 bool Differs(double a, double b) {
   return !(std::abs(a - b) <= kRelativeTolerance * std::max(std::abs(a), std::abs(b)));
 }
@@ -37,7 +28,7 @@ bool ReadGaitLibrary(const std::string& dir, GaitLibrary* library, std::string* 
   std::string text;
   std::string why;
   if (!ReadRegularFile(index, kMaxIndexBytes, &text, &why)) {
-    *error = index + ":0: " + why;
+    *error = index + ":0: " + why.substr(index.size() + 2);  // why starts "index: "
     return false;
   }
   GaitLibrary result;

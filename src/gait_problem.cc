@@ -258,8 +258,10 @@ void GaitProblem::InitializeFromGait(const Gait& gait, double duration_s) {
   CHECK(duration_s > 0.0) << "duration " << duration_s;
   const int n = options_.num_intervals;
   duration_ = std::clamp(duration_s, options_.min_duration_s, options_.max_duration_s);
-  // The gait's rates at equal phase: d/dt scales by gait.T / duration_s.
-  const double dt = duration_ / n * (gait.T / duration_s);
+  // q(1) is the gait at phase 1/N, so eq. 13 at j = 0 with the gait's rates
+  // at equal phase (d/dt scaled by gait.T / T) puts the ghost node at
+  // q(1) - 2 (gait.T / N) qd_gait(0), whatever T is (clamped or not).
+  const double dt = gait.T / n;
   for (int j = 1; j < n; ++j) {
     const GaitState s = InterpolateGait(gait, j * gait.T / n);
     Eigen::Map<Vec5<double>>(Q(j)) = s.q;

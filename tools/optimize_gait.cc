@@ -247,8 +247,9 @@ int Run() {
     const double scale = FLAGS_init_gait_duration == "scaled" ? init_gait->vd / options.vd_mps
                                                               : 1.0;
     problem.InitializeFromGait(*init_gait, init_gait->T * scale);
-    std::printf("start from %s: vd = %.17g m/s, T = %.17g s, N = %d\n", FLAGS_init_gait.c_str(),
-                init_gait->vd, init_gait->T, init_gait->N);
+    std::printf("start from %s (vd = %.17g m/s, T = %.17g s, N = %d): T = %.17g s\n",
+                FLAGS_init_gait.c_str(), init_gait->vd, init_gait->T, init_gait->N,
+                problem.duration_s());
   }
   if (FLAGS_coarse_start_N > 0) {
     GaitProblemOptions coarse_options = options;

@@ -338,6 +338,7 @@ std::unique_ptr<Controller> MakeController(const std::string& name, const Gait& 
     }
     std::copy(weights.begin(), weights.end(), options.endpoint_weights.begin());
     options.max_iterations = FLAGS_rhc_max_iterations;
+    options.vd_mps = gait.vd;  // eq. 16's vd: the speed the reference was optimized for
     if (const std::optional<OptionError> error = options.Validate()) {
       // Every field a flag sets is the flag's name without "rhc_".
       tools::FlagError("rhc_" + error->field, error->message);

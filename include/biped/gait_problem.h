@@ -196,8 +196,8 @@ class GaitProblem {
   void InitializeFromGait(const Gait& gait);
   // The same at another step duration (a neighbouring speed's gait with T
   // scaled by the ratio of the speeds, say): q(j) and u(j) at equal phase
-  // j / N, q(-1) from the gait's qd(0) scaled by gait.T / duration_s, T =
-  // duration_s (clamped into the bounds).  duration_s > 0 (CHECK).
+  // j / N, q(-1) from the gait's qd(0) at equal phase (q(1) - 2 (gait.T / N)
+  // qd(0)), T = duration_s (clamped into the bounds).  duration_s > 0 (CHECK).
   void InitializeFromGait(const Gait& gait, double duration_s);
   // Adds uniform noise to the current guess, projected into the bounds.  The
   // perturbation must be valid (CHECK).

@@ -23,6 +23,9 @@ std::string FormatShort(double value);
 // Parses the whole of `text` (no blanks, no trailing characters, no embedded
 // NUL) as a finite number; subnormal values are numbers, an overflow is not.
 bool ParseFiniteNumber(const std::string& text, double* value);
+// The comma-separated fields of one line, as they are (no unquoting, no
+// trimming); a trailing comma ends an empty last field.
+std::vector<std::string> SplitCsv(const std::string& line);
 
 // Reads a whole input file that must be a regular file (not a directory,
 // FIFO or device) of at most max_bytes.  On failure returns false and sets
