@@ -95,13 +95,17 @@ class Cluster:
         self.log = open(os.path.join(self.folder, "cluster.log"), "w")
         self.processes = []
         port = self.address.rsplit(":", 1)[1]
-        self._start([DASK_SCHEDULER, "--host", "127.0.0.1", "--port", port, "--no-dashboard",
-                     "--idle-timeout", "300"], env)
-        for k in range(2):
-            self._start([DASK_WORKER, self.address, "--nthreads", "1", "--no-nanny",
-                         "--no-dashboard", "--host", "127.0.0.1", "--name", f"w{k}",
-                         "--death-timeout", "60",
-                         "--local-directory", os.path.join(self.folder, f"w{k}")], env)
+        try:  # a failed start stops what did start (setUp's cleanup is not registered yet)
+            self._start([DASK_SCHEDULER, "--host", "127.0.0.1", "--port", port,
+                         "--no-dashboard", "--idle-timeout", "300"], env)
+            for k in range(2):
+                self._start([DASK_WORKER, self.address, "--nthreads", "1", "--no-nanny",
+                             "--no-dashboard", "--host", "127.0.0.1", "--name", f"w{k}",
+                             "--death-timeout", "60",
+                             "--local-directory", os.path.join(self.folder, f"w{k}")], env)
+        except BaseException:
+            self.close()
+            raise
         self.workers = {p.pid: p for p in self.processes[1:]}
 
     def _start(self, args, env):

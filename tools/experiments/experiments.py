@@ -228,6 +228,11 @@ def reproduce(a):
     gait_dir = os.path.join(a.report_dir, "gaits")
     for folder in (runs_dir, log_dir, gait_dir):
         os.makedirs(folder, exist_ok=True)
+    a.robustness_out = a.robustness_out or os.path.join(a.report_dir, "robustness.json")
+    if os.path.isdir(a.robustness_out) or not os.path.isdir(
+            os.path.dirname(os.path.abspath(a.robustness_out))):
+        cli.flag_error("robustness_out", f"cannot write '{a.robustness_out}': a directory, "
+                       "or its folder does not exist")  # checked before any run
     simulate = os.path.abspath(tool_path(a.build_dir, "simulate"))
     optimize_gait = tool_path(a.build_dir, "optimize_gait")
     grid = robustness_grid(a)
@@ -349,8 +354,9 @@ def main():
                      help="every run's CSV and JSON (runs/), the tools' logs (logs/)")
     run.add_argument("--report_dir", default="report",
                      help="results.json and the regenerated gaits (gaits/)")
-    run.add_argument("--robustness_out", default="report/robustness.json",
-                     help="the robustness analysis (docs/conventions.md §8)")
+    run.add_argument("--robustness_out", default="",
+                     help="the robustness analysis (docs/conventions.md §8; default: "
+                          "--report_dir/robustness.json)")
     run.add_argument("--robustness_phases", type=int, default=4,
                      help="push phases of the step (robustness.py's default: 20)")
     run.add_argument("--robustness_push_step_ns", type=float, default=30.0,

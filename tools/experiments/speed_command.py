@@ -41,7 +41,7 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-from biped_experiments import cli, files, protocol  # noqa: E402
+from biped_experiments import cli, files, library, protocol  # noqa: E402
 from biped_experiments.runner import (ExperimentError, SimulationRunner,  # noqa: E402
                                       add_backend_flags, backend_from_flags, run_command,
                                       tool_path)
@@ -84,29 +84,6 @@ def parse_command(text):
             cli.flag_error("speed_command", "times must start at 0 and increase strictly")
         pieces.append((t, v))
     return pieces
-
-
-def read_index_speeds(path):
-    """The vd_mps column of a library's index.csv (the rest is simulate's to
-    check), or an InputError naming the file and line."""
-    try:
-        with open(path, newline="") as f:
-            lines = f.read().splitlines()
-    except OSError as e:
-        raise files.InputError(f"{path}: cannot read: {e.strerror}")
-    rows = [(n, line) for n, line in enumerate(lines, start=1) if not line.startswith("#")]
-    if not rows or rows[0][1].split(",")[0] != "vd_mps":
-        raise files.InputError(f"{path}:{rows[0][0] if rows else 0}: expected a header "
-                               "row starting with vd_mps")
-    speeds = []
-    for number, line in rows[1:]:
-        try:
-            speeds.append(float(line.split(",")[0]))
-        except ValueError:
-            raise files.InputError(f"{path}:{number}: vd_mps is not a number")
-    if not speeds:
-        raise files.InputError(f"{path}: no gait rows")
-    return speeds
 
 
 def interp(ts, xs, t):
@@ -196,9 +173,8 @@ def main():
         if contact not in protocol.CONTACTS:
             cli.flag_error("contacts", f"unknown contact '{contact}'")
     try:
-        index_path = os.path.join(a.gait_library, "index.csv")
-        speeds = read_index_speeds(index_path)
-        simulate = tool_path(a.build_dir, "simulate")
+        speeds = [row["vd_mps"] for row in library.read_index(a.gait_library)]
+        simulate = os.path.abspath(tool_path(a.build_dir, "simulate"))
     except (files.InputError, ExperimentError) as e:
         files.fail(e)
     lo, hi = min(speeds), max(speeds)
@@ -231,16 +207,16 @@ def main():
             constant[f"{label}_constant{v:g}"] = (label, v, flags)
     started = time.time()
     with tempfile.TemporaryDirectory() as scratch:
-        runs_dir = a.runs_dir or scratch
+        runs_dir = os.path.abspath(a.runs_dir or scratch)  # the workers' paths are absolute
         os.makedirs(runs_dir, exist_ok=True)
         try:
             with backend_from_flags(a) as backend:
-                runner = LibraryRunner(simulate, a.gait_library, a.speed_command, runs_dir,
+                runner = LibraryRunner(simulate, os.path.abspath(a.gait_library), a.speed_command, runs_dir,
                                        backend)
                 # One map over the backend for every run.
                 commands = {name: runner.command(name, p[-1]) for name, p in planned.items()}
                 for name, (label, v, flags) in constant.items():
-                    held = LibraryRunner(simulate, a.gait_library, f"0:{v!r}", runs_dir,
+                    held = LibraryRunner(simulate, os.path.abspath(a.gait_library), f"0:{v!r}", runs_dir,
                                          backend)
                     commands[name] = held.command(name, flags)
                 done = backend.map(run_command, list(commands.values()))

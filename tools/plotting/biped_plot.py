@@ -10,6 +10,7 @@ import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
                                 "experiments"))
+from biped_experiments import files  # noqa: E402
 from biped_experiments.kinematics import joint_positions  # noqa: E402
 
 LEFT_LEG_COLOR = (0.1, 0.25, 0.75)
@@ -80,13 +81,4 @@ def interpolate(ts, values, t):
     return values[lo] + s * (values[hi] - values[lo])
 
 
-def save_figure_atomically(fig, path, dpi):
-    """Saves a matplotlib figure (format from path's extension) atomically."""
-    root, extension = os.path.splitext(path)
-    tmp = f"{root}.tmp.{os.getpid()}{extension}"
-    try:
-        fig.savefig(tmp, dpi=dpi)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
+save_figure_atomically = files.save_figure_atomically  # the figures' writer

@@ -453,7 +453,7 @@ def draw_gait_library(folder, out_dir):
     for ax in axes:
         ax.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(os.path.join(out_dir, GAIT_LIBRARY_FIGURE), dpi=DPI)
+    biped_plot.save_figure_atomically(fig, os.path.join(out_dir, GAIT_LIBRARY_FIGURE), DPI)
     plt.close(fig)
     caption = (f"The gait library ({len(rows)} gaits, vd = {vd[0]:.2f}…{vd[-1]:.2f} m/s, "
                f"`{folder}`): left, T (circles) and the step length (squares, the same at "

@@ -83,6 +83,19 @@ def read_json(path):
         raise InputError(f"{path}: not valid JSON: {e}")
 
 
+def save_figure_atomically(fig, path, dpi):
+    """Saves a matplotlib figure (format from path's extension) through a
+    temporary file and a rename: never a half-written figure."""
+    root, extension = os.path.splitext(path)
+    tmp = f"{root}.tmp.{os.getpid()}{extension}"
+    try:
+        fig.savefig(tmp, dpi=dpi)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
 def write_text_atomically(path, text):
     """Writes text to path through a temporary file in the same folder and a
     rename, so that a reader never sees a half-written file."""

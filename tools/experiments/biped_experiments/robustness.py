@@ -42,7 +42,7 @@ import math
 import os
 import time
 
-from biped_experiments import kinematics, protocol
+from biped_experiments import files, kinematics, protocol
 from biped_experiments.limits import TwoStepRange, search_task, step_push_times
 from biped_experiments.runner import (ExperimentError, SerialMap, SimulationRunner,
                                       run_command)
@@ -425,8 +425,8 @@ def draw_push_map(doc, path):
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     drawn = 0
     for k, (label, entry) in enumerate(doc["results"].items()):
-        if "push_map" not in entry:
-            continue
+        if not entry.get("push_map") or "forward" not in entry["push_map"][0]:
+            continue  # falls undisturbed, or the push part was not run
         colour = colours[k % len(colours)]
         phases = [p["phase"] for p in entry["push_map"]]
         for direction, style in (("forward", "-"), ("backward", "--")):
@@ -460,12 +460,7 @@ def draw_push_map(doc, path):
     if drawn:
         ax.legend(fontsize=7, ncol=2, loc="upper left")
     fig.tight_layout()
-    # Through a temporary file and a rename: never a half-written figure.
-    tmp = f"{path}.tmp.{os.getpid()}.png"
     try:
-        fig.savefig(tmp, dpi=120)
-        os.replace(tmp, path)
+        files.save_figure_atomically(fig, path, 120)
     finally:
         plt.close(fig)
-        if os.path.exists(tmp):
-            os.remove(tmp)

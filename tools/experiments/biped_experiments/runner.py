@@ -102,7 +102,11 @@ class DaskMap:
             self.cluster = distributed.LocalCluster(
                 n_workers=jobs or os.cpu_count(), threads_per_worker=1, processes=True,
                 host="127.0.0.1", dashboard_address=":0", silence_logs=logging.ERROR)
-            self.client = distributed.Client(self.cluster, set_as_default=False)
+            try:
+                self.client = distributed.Client(self.cluster, set_as_default=False)
+            except BaseException:
+                self.cluster.close()
+                raise
 
     def workers(self):
         """How many workers the scheduler has now."""
