@@ -94,17 +94,6 @@ def machine():
     return {"cpu": model, "cores": os.cpu_count(), "load_average_1min": os.getloadavg()[0]}
 
 
-def source_version(root):
-    """git describe of the sources the runs were made with ('unknown' outside
-    a git checkout)."""
-    try:
-        done = subprocess.run(["git", "-C", root, "describe", "--always", "--dirty"],
-                              capture_output=True, text=True)
-    except OSError:  # no git on the machine
-        return "unknown"
-    return done.stdout.strip() if done.returncode == 0 else "unknown"
-
-
 def gait_difference(path, committed):
     """Largest |difference| over every column and node between two gait files."""
     _, a = files.read_gait(path)
@@ -221,7 +210,7 @@ def robustness_grid(a):
 
 def reproduce(a):
     started = time.monotonic()
-    version = source_version(os.path.dirname(os.path.abspath(__file__)))  # before any output
+    version = files.source_version(os.path.dirname(os.path.abspath(__file__)))  # before any output
     host = machine()  # its load average before our runs
     runs_dir = os.path.join(a.out_dir, "runs")
     log_dir = os.path.join(a.out_dir, "logs")

@@ -50,17 +50,6 @@ class ProgressBar:
         self.draw()
 
 
-def source_version():
-    """git describe of the sources (the simulate binary's), 'unknown' outside
-    a checkout."""
-    try:
-        done = subprocess.run(["git", "-C", os.path.dirname(os.path.abspath(__file__)),
-                               "describe", "--always", "--dirty"], capture_output=True, text=True)
-    except OSError:
-        return "unknown"
-    return done.stdout.strip() if done.returncode == 0 else "unknown"
-
-
 def parse_basin(text):
     try:
         lean, rate = (int(v) for v in text.split("x"))
@@ -209,8 +198,9 @@ def main():
     backend = backend_from_flags(a)
     try:
         info = {"scheduler": a.scheduler or "LocalCluster", "workers": backend.workers()}
-        doc = robustness.run_analysis(backend, simulate, gait, settings, grid,
-                                      source_version(), info, progress=ProgressBar)
+        version = files.source_version(os.path.dirname(os.path.abspath(__file__)))
+        doc = robustness.run_analysis(backend, simulate, gait, settings, grid, version, info,
+                                      progress=ProgressBar)
     except ExperimentError as e:
         print(f"robustness.py: {e}", file=sys.stderr)
         sys.exit(1)

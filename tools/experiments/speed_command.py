@@ -208,16 +208,15 @@ def main():
     started = time.time()
     with tempfile.TemporaryDirectory() as scratch:
         runs_dir = os.path.abspath(a.runs_dir or scratch)  # the workers' paths are absolute
+        library_dir = os.path.abspath(a.gait_library)
         os.makedirs(runs_dir, exist_ok=True)
         try:
             with backend_from_flags(a) as backend:
-                runner = LibraryRunner(simulate, os.path.abspath(a.gait_library), a.speed_command, runs_dir,
-                                       backend)
+                runner = LibraryRunner(simulate, library_dir, a.speed_command, runs_dir, backend)
                 # One map over the backend for every run.
                 commands = {name: runner.command(name, p[-1]) for name, p in planned.items()}
                 for name, (label, v, flags) in constant.items():
-                    held = LibraryRunner(simulate, os.path.abspath(a.gait_library), f"0:{v!r}", runs_dir,
-                                         backend)
+                    held = LibraryRunner(simulate, library_dir, f"0:{v!r}", runs_dir, backend)
                     commands[name] = held.command(name, flags)
                 done = backend.map(run_command, list(commands.values()))
                 summaries = {name: SimulationRunner._summary(name, commands[name], *result)

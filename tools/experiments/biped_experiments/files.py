@@ -4,6 +4,7 @@ atomic writes.  A missing or malformed file is an InputError naming it."""
 import csv
 import json
 import os
+import subprocess
 import sys
 
 JOINTS = range(1, 6)
@@ -18,6 +19,17 @@ SIMULATION_COLUMNS = (["t", "stance"] + [f"{s}{i}" for s in ("q", "qd", "u") for
 
 class InputError(Exception):
     """A missing or malformed input file; the message names it."""
+
+
+def source_version(root):
+    """git describe of the sources the runs were made with ('unknown' outside
+    a git checkout)."""
+    try:
+        done = subprocess.run(["git", "-C", root, "describe", "--always", "--dirty"],
+                              capture_output=True, text=True)
+    except OSError:  # no git on the machine
+        return "unknown"
+    return done.stdout.strip() if done.returncode == 0 else "unknown"
 
 
 def read_table(path, required):
