@@ -41,6 +41,7 @@ endif()
 set(BIPED_WARNINGS -Wall -Wextra)
 
 add_library(biped
+  src/cost_to_go.cc
   src/gait.cc
   src/gait_problem.cc
   src/gait_transcription.cc

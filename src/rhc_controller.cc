@@ -1,6 +1,7 @@
 #include "biped/rhc_controller.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include "biped/io.h"
@@ -8,6 +9,7 @@
 #include "glog/logging.h"
 #include "residuals/box_constraint.h"
 #include "residuals/constraint.h"
+#include "residuals/cost_to_go_endpoint.h"
 #include "residuals/endpoint_cost.h"
 #include "residuals/penalty.h"
 #include "residuals/rhc_interval_residual.h"
@@ -27,6 +29,13 @@ RhcOptions RhcOptions::PaperLiteral() {
   o.horizon_s = 0.01;
   o.endpoint_scale = 1.0;
   o.scale_by_torque_authority = false;
+  return o;
+}
+
+RhcOptions RhcOptions::CostToGoSetting() {
+  RhcOptions o;
+  o.horizon_s = 0.01;
+  o.endpoint = Endpoint::kCostToGo;
   return o;
 }
 
@@ -72,6 +81,7 @@ std::optional<OptionError> RhcOptions::Validate() const {
 // residual functors read, and the Ceres problem over them.
 struct RhcController::Problem {
   RhcConstants constants;
+  CostToGoConstants cost_to_go;  // the cost-to-go endpoint's expansion
   std::array<double, kNumJoints> q1;
   std::array<double, kNumJoints> u0;
   std::array<double, kNumJoints> last_qdd;  // of the last solution (warm start)
@@ -114,8 +124,14 @@ RhcController::RhcController(const BipedModel& model, const Gait& gait,
   Problem& p = *problem_;
   const double tc = options_.horizon_s;
   AddIntervalBlock();
-  p.problem.AddResidualBlock(EndpointCost::Create(sf_.data(), tc, &p.constants), nullptr,
-                             p.q1.data());
+  if (options_.endpoint == RhcOptions::Endpoint::kCostToGo) {
+    ComputeCostToGo(gait);
+    p.problem.AddResidualBlock(CostToGoEndpoint::Create(tc, &p.constants, &p.cost_to_go),
+                               nullptr, p.q1.data());
+  } else {
+    p.problem.AddResidualBlock(EndpointCost::Create(sf_.data(), tc, &p.constants), nullptr,
+                               p.q1.data());
+  }
   // NOTE: the torque box is a penalty, not Ceres parameter bounds: with u(0)
   // on a bound, the projected steps leave the dynamics valley and crawl (the
   // solves after E1's push stalled and the robot fell; README, "Converged
@@ -161,13 +177,35 @@ void RhcController::AddIntervalBlock() {
                                                 p.q1.data(), p.u0.data());
 }
 
+void RhcController::ComputeCostToGo(const Gait& gait) {
+  CostToGoOptions o;
+  o.step_s = options_.horizon_s;
+  o.wu = options_.wu;
+  o.wv = options_.wv;
+  o.wr = options_.wr;
+  o.epsilon = options_.epsilon;
+  o.vd_mps = options_.vd_mps;
+  o.discounted = options_.cost_to_go_discounted;
+  const auto start = std::chrono::steady_clock::now();
+  auto cost_to_go = std::make_unique<CostToGo>();
+  std::string why;
+  CHECK(CostToGo::Compute(model_, gait, o, cost_to_go.get(), &why)) << why;
+  cost_to_go_seconds_ =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  cost_to_go_ = std::move(cost_to_go);
+  problem_->cost_to_go.sqrt_discount =
+      o.discounted ? std::sqrt(std::pow(options_.epsilon, options_.horizon_s)) : 1.0;
+}
+
 bool RhcController::SetReference(const Gait& gait, double vd_mps) {
   reference_ = GaitReference(model_, gait);
-  if (vd_mps != options_.vd_mps) {
+  const bool new_vd = vd_mps != options_.vd_mps;
+  options_.vd_mps = vd_mps;
+  if (cost_to_go_ != nullptr) ComputeCostToGo(gait);
+  if (new_vd) {
     // The speed term of the Lagrangian (eq. 16) holds vd by value: a new
     // interval block with the new vd (same penalties, constants and
     // variables, so the warm start and the multipliers carry over).
-    options_.vd_mps = vd_mps;
     problem_->problem.RemoveResidualBlock(problem_->interval_block);
     AddIntervalBlock();
   }
@@ -197,6 +235,17 @@ Vec5<double> RhcController::Compute(const ControllerInput& in) {
     p.constants.qd0[i] = in.qd(i);
     p.constants.reference[i] = ref.q(i);
     p.constants.reference[kNumJoints + i] = ref.qd(i);
+  }
+  if (cost_to_go_ != nullptr) {
+    // The expansion at the grid phase nearest t' + Tc (V is a function of the
+    // state: the phase only chooses where it is expanded).
+    const CostToGoNode& n = cost_to_go_->nodes()[cost_to_go_->NearestNode(t_ref)];
+    Eigen::Map<Eigen::Matrix<double, kStateSize, kStateSize, Eigen::RowMajor>>(
+        p.cost_to_go.r) = n.R;
+    for (int i = 0; i < kStateSize; ++i) {
+      p.cost_to_go.reference[i] = n.x(i);
+      p.cost_to_go.c[i] = options_.cost_to_go_linear_term ? n.c(i) : 0.0;
+    }
   }
   // Warm start from the last solution: its acceleration and torque, from the
   // new state, q(1) = q + Tc qd + Tc^2 qdd / 2 (the stencil's prediction).
@@ -253,6 +302,17 @@ void RhcController::WriteSummaryFields(JsonWriter* json) const {
   for (double w : sf_) json->Value(w);
   json->EndArray();
   json->Key("rhc_horizon_s").Value(options_.horizon_s);
+  if (cost_to_go_ != nullptr) {
+    json->Key("rhc_endpoint").Value("cost_to_go");
+    json->Key("rhc_cost_to_go_discounted").Value(options_.cost_to_go_discounted);
+    json->Key("rhc_cost_to_go_seconds").Value(cost_to_go_seconds_);
+    json->Key("rhc_cost_to_go_strides").Value(cost_to_go_->strides());
+    json->Key("rhc_cost_to_go_floored_eigenvalues").Value(cost_to_go_->floored_eigenvalues());
+    json->Key("rhc_cost_to_go_min_eigenvalue_ratio").Value(cost_to_go_->min_eigenvalue_ratio());
+    json->Key("rhc_cost_to_go_lq_multipliers_abs").BeginArray();
+    for (const std::complex<double>& m : cost_to_go_->Multipliers()) json->Value(std::abs(m));
+    json->EndArray();
+  }
 }
 
 }  // namespace biped

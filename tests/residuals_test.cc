@@ -24,6 +24,7 @@
 #include "gtest/gtest.h"
 #include "residuals/box_constraint.h"
 #include "residuals/constraint.h"
+#include "residuals/cost_to_go_endpoint.h"
 #include "residuals/discretization.h"
 #include "residuals/dynamics_constraint.h"
 #include "residuals/endpoint_cost.h"
@@ -311,6 +312,56 @@ struct RhcIntervalCase {
   }
 };
 
+// The cost-to-go's functors: a state (q in Table 2's box, qd of a few rad/s)
+// and a torque.
+std::vector<double> RandomState(RandomPoint& r) {
+  std::vector<double> x = r.Q();
+  for (int i = 0; i < kNumJoints; ++i) x.push_back(r.Uniform(-3, 3));
+  return x;
+}
+
+struct RhcStepModelCase {
+  using Functor = RhcStepModel;
+  static constexpr const char* kName = "RhcStepModel";
+  static Functor Make(RandomPoint& r) {
+    return Functor(&DynamicsCase::Model(), r.Uniform(0.001, 0.03));
+  }
+  static Blocks Point(RandomPoint& r) { return {RandomState(r), r.U()}; }
+};
+
+struct RhcStageCostCase {
+  using Functor = RhcStageCost;
+  static constexpr const char* kName = "RhcStageCost";
+  static Functor Make(RandomPoint& r) {
+    return Functor(&DynamicsCase::Model(), r.Uniform(0.001, 0.03), std::exp(-1.0), 1e-4, 100.0,
+                   1e-6, 0.5);
+  }
+  static Blocks Point(RandomPoint& r) { return RhcStepModelCase::Point(r); }
+};
+
+struct RhcImpactMapCase {
+  using Functor = RhcImpactMap;
+  static constexpr const char* kName = "RhcImpactMap";
+  static Functor Make(RandomPoint&) { return Functor(&DynamicsCase::Model()); }
+  static Blocks Point(RandomPoint& r) { return {RandomState(r)}; }
+};
+
+struct CostToGoEndpointCase {
+  using Functor = CostToGoEndpoint;
+  static constexpr const char* kName = "CostToGoEndpoint";
+  static Functor Make(RandomPoint& r) {
+    static RhcConstants constants;
+    static CostToGoConstants expansion;
+    constants = RandomConstants(r);
+    for (double& v : expansion.reference) v = r.Uniform(-1, 1);
+    for (double& v : expansion.r) v = r.Uniform(-100, 100);
+    for (double& v : expansion.c) v = r.Uniform(-10, 10);
+    expansion.sqrt_discount = r.Uniform(0.9, 1.0);
+    return Functor(0.01, &constants, &expansion);
+  }
+  static Blocks Point(RandomPoint& r) { return {r.Q()}; }
+};
+
 // --- The typed test.
 
 template <typename Case>
@@ -320,7 +371,8 @@ using AllFunctors =
     ::testing::Types<DynamicsCase, PeriodicityCase, JointRateCase, BoxCase, SwingFootHeightCase,
                      InterpolatedFootHeightCase, TouchdownVelocityCase, NormalForceCase,
                      TorqueCostCase, SpeedCostCase, FrictionCostCase, EndpointCostCase,
-                     RhcIntervalCase>;
+                     RhcIntervalCase, RhcStepModelCase, RhcStageCostCase, RhcImpactMapCase,
+                     CostToGoEndpointCase>;
 TYPED_TEST_SUITE(FunctorTest, AllFunctors);
 
 template <typename F>

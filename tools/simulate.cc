@@ -101,7 +101,14 @@ DEFINE_string(pd_past_end, biped::PdPastEndName(biped::PdOptions().past_end),
 DEFINE_string(rhc_setting, "working",
               "the RHC's horizon and endpoint weights: working (Tc = 30 ms, Sf of §4 times "
               "1e4, the ankle's pair times its torque authority 50/500) | paper (Tc = 10 ms "
-              "and Sf of §4 as printed, which falls; see README)");
+              "and Sf of §4 as printed, which falls; see README) | cost_to_go (Tc = 10 ms, the "
+              "endpoint the gait's own cost-to-go of J1, no Sf)");
+DEFINE_bool(rhc_cost_to_go_linear_term, true,
+            "with --rhc_setting=cost_to_go: the cost-to-go's linear term g in the endpoint "
+            "(false: g = 0, the gait the endpoint's minimizer)");
+DEFINE_bool(rhc_cost_to_go_discounted, true,
+            "with --rhc_setting=cost_to_go: the cost-to-go's recursion and endpoint "
+            "discounted by eps (false: undiscounted, a diagnostic)");
 DEFINE_double(rhc_horizon_s, -1,
               "override the RHC horizon Tc, s (> 0); default: the --rhc_setting's (working "
               "0.03, §4's 0.01)");
@@ -321,9 +328,13 @@ std::unique_ptr<Controller> MakeController(const std::string& name, const Gait& 
     RhcOptions options;
     if (FLAGS_rhc_setting == "paper") {
       options = RhcOptions::PaperLiteral();
+    } else if (FLAGS_rhc_setting == "cost_to_go") {
+      options = RhcOptions::CostToGoSetting();
+      options.cost_to_go_discounted = FLAGS_rhc_cost_to_go_discounted;
+      options.cost_to_go_linear_term = FLAGS_rhc_cost_to_go_linear_term;
     } else if (FLAGS_rhc_setting != "working") {
-      tools::FlagError("rhc_setting",
-                       "unknown setting '" + FLAGS_rhc_setting + "' (valid: working, paper)");
+      tools::FlagError("rhc_setting", "unknown setting '" + FLAGS_rhc_setting +
+                                          "' (valid: working, paper, cost_to_go)");
     }
     if (!gflags::GetCommandLineFlagInfoOrDie("rhc_horizon_s").is_default) {
       options.horizon_s = FLAGS_rhc_horizon_s;

@@ -3,6 +3,10 @@
 //
 //   min over q(1), u(0) of
 //     phi(x(1)) + eps^0 L(x(0), u(0)) Tc,          phi = dx^T Sf dx (eq. 28-29)
+//
+//   or, with the cost-to-go endpoint, phi = eps^Tc V(x(1)), V the gait's own
+//   cost-to-go of J1 expanded at the gait state nearest xo(t' + Tc)
+//   (include/biped/cost_to_go.h): the Bellman step of the discounted J1,
 //   s.t. the dynamics (eq. 18), Table 2's q and qd boxes at node 1, and
 //        |u1| <= 50, |ui| <= 500: augmented-Lagrangian penalties,
 //
@@ -22,6 +26,7 @@
 
 #include "biped/bounds.h"
 #include "biped/controller.h"
+#include "biped/cost_to_go.h"
 #include "biped/gait.h"
 #include "biped/gait_reference.h"
 #include "biped/model.h"
@@ -43,6 +48,19 @@ struct RhcOptions {
   bool scale_by_torque_authority = true;
   // The paper's literal setting: Tc = 10 ms and Sf as printed in §4.
   static RhcOptions PaperLiteral();
+  // The endpoint: eq. 28's diagonal Sf above, or the gait's cost-to-go of J1
+  // (CostToGo, computed at construction from the gait and the Lagrangian's
+  // weights below; Sf unused).
+  enum class Endpoint { kDiagonal, kCostToGo };
+  Endpoint endpoint = Endpoint::kDiagonal;
+  // The cost-to-go setting: Tc = 10 ms (§4's) and the cost-to-go endpoint.
+  static RhcOptions CostToGoSetting();
+  // The cost-to-go's recursion undiscounted (a diagnostic; eps^Tc stays on the
+  // endpoint only if discounted).
+  bool cost_to_go_discounted = true;
+  // The expansion's linear term g (true: V as computed; false: g = 0, the
+  // gait the minimizer of V at every phase).
+  bool cost_to_go_linear_term = true;
 
   // The Lagrangian of eq. 16, as in the gait optimization (Table 2).
   double wu = 1e-4, wv = 1e2, wr = 1e-6;
@@ -91,16 +109,23 @@ class RhcController : public Controller {
   // solution left the torque box before the clamp (N*m).
   int iteration_limit_hits() const { return iteration_limit_hits_; }
   double max_torque_bound_violation() const { return max_torque_violation_; }
+  // The cost-to-go of the endpoint (null for the diagonal one) and the
+  // seconds its computation took.
+  const CostToGo* cost_to_go() const { return cost_to_go_.get(); }
+  double cost_to_go_seconds() const { return cost_to_go_seconds_; }
 
  private:
   struct Problem;  // the residual blocks, their penalties and constants
   void AddIntervalBlock();  // eq. 30's interval, with options_.vd_mps
+  void ComputeCostToGo(const Gait& gait);  // cost_to_go_ from options_ (CHECK)
 
   const BipedModel& model_;
   RhcOptions options_;
   GaitReference reference_;
   std::array<double, 2 * kNumJoints> sf_;
   std::unique_ptr<Problem> problem_;
+  std::unique_ptr<CostToGo> cost_to_go_;
+  double cost_to_go_seconds_ = 0.0;
   double last_defect_ = 0.0;
   double max_defect_ = 0.0;
   int solves_ = 0;

@@ -1,0 +1,140 @@
+// The cost-to-go of J1 along a gait, for the receding horizon controller's
+// endpoint (the paper's conclusion: "If the endpoint cost function of RHC
+// returns the future cost, then RHC becomes trajectory optimization with an
+// infinite horizon").
+//
+// J1 is autonomous (eq. 16's L does not depend on time; the discount is a
+// factor per second), so its optimal cost-to-go V(x) is a function of the
+// state alone.  Near the gait it is expanded at the gait's states xo(s_k),
+//
+//   V(xo(s_k) + dx) ~ V(s_k) + g_k^T dx + 1/2 dx^T P_k dx,
+//
+// on a grid of phases s_0 = 0 < s_1 = r < ... < s_K = T with steps of the
+// controller's Tc but the first (r = T - (K-1) Tc in (0, Tc]), so that the
+// last step ends at the impact.  The model is the RHC's own one-step model
+// (RhcStepModel: the stencil of eq. 30 with the dynamics solved, a
+// constant-acceleration step), its running cost the RHC's (RhcStageCost,
+// 1/2 ||r||^2 = L h, Gauss-Newton Hessian J^T J).  The gait is not a
+// trajectory of that model (its nodes are dt = T/N apart, its states cubic
+// Hermite between them), so every step has a nominal torque uo_k, the least
+// squares fit of the step's two equations in acceleration units,
+//
+//   qdd_k = ( 2 (q_k+1 - q_k - h qd_k) / h^2 + (qd_k+1 - qd_k) / h ) / 2,
+//   uo_k  = M(q_k) qdd_k + h(q_k, qd_k),
+//
+// and the defect d_k = f(xo_k, uo_k) - xo_k+1 enters the recursion (affine
+// LQ).  Per step, with gamma_k = eps^h_k (1 undiscounted), the torques free
+// (the torque box is not in the expansion):
+//
+//   Q(dx, du) = l_k(dx, du) + gamma_k V_k+1(A dx + B du + d)
+//   du* = -K_k dx - k_k,   P_k = Qxx - Qux^T K_k,   g_k = Qx - Qux^T k_k.
+//
+// Through the impact, pre-impact (old labels) to post-impact (new labels),
+//
+//   V_K(dx) = V_0(S dx + e),  S = DDelta + (f+ - DDelta f-) grad_y^T / (grad_y^T f-),
+//
+// S the saltation matrix of the event y_swing foot(q) = 0 (DDelta the
+// Jacobian of the impact map with the relabelling, f-+ the state's rates
+// just before and after with the gait's first and last torques) and
+// e = Delta(xo(T)) - xo(0) the gait's periodicity defect.  The recursion
+// runs backward stride after stride from V = 0 until P_0 and g_0 repeat to
+// `tolerance` (relative, max norm).  Each P_k is symmetrized; its
+// eigenvalues below `eigenvalue_floor` times its largest are raised to that
+// floor (counted and reported) before the square root R_k (P = R^T R) and
+// c_k = R_k^-T g_k the endpoint residual uses.
+#ifndef BIPED_COST_TO_GO_H_
+#define BIPED_COST_TO_GO_H_
+
+#include <complex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "Eigen/Core"
+#include "biped/gait.h"
+#include "biped/model.h"
+#include "biped/option_error.h"
+
+namespace biped {
+
+using Vec10 = Eigen::Matrix<double, 10, 1>;
+using Mat10 = Eigen::Matrix<double, 10, 10>;
+using Mat10x5 = Eigen::Matrix<double, 10, 5>;
+using Mat5x10 = Eigen::Matrix<double, 5, 10>;
+
+struct CostToGoOptions {
+  double step_s = 0.01;  // the controller's Tc
+  // eq. 16's weights and discount (Table 2), vd the speed target.
+  double wu = 1e-4, wv = 1e2, wr = 1e-6;
+  double epsilon = 0.36787944117144233;
+  double vd_mps = 0.5;
+  bool discounted = true;  // false: gamma = 1 (a diagnostic)
+  double tolerance = 1e-10;
+  int max_strides = 1000;
+  double eigenvalue_floor = 1e-12;
+
+  std::optional<OptionError> Validate() const;
+};
+
+// One grid phase: the expansion and the step from it to the next phase.
+struct CostToGoNode {
+  double s = 0.0;  // phase, s
+  Vec10 x = Vec10::Zero();  // xo(s)
+  Mat10 P = Mat10::Zero();
+  Vec10 g = Vec10::Zero();
+  // P = R^T R (after the floor) and c = R^-T g.
+  Mat10 R = Mat10::Zero();
+  Vec10 c = Vec10::Zero();
+  // The step to the next phase (none at the last node, s = T).
+  double h = 0.0;
+  double gamma = 1.0;
+  Vec5<double> u_nominal = Vec5<double>::Zero();
+  Mat10 A = Mat10::Zero();
+  Mat10x5 B = Mat10x5::Zero();
+  Vec10 d = Vec10::Zero();
+  // Running cost 1/2 [dx; du]^T H [dx; du] + q^T [dx; du] (+ const).
+  Eigen::Matrix<double, 15, 15> H = Eigen::Matrix<double, 15, 15>::Zero();
+  Eigen::Matrix<double, 15, 1> grad = Eigen::Matrix<double, 15, 1>::Zero();
+  // The LQ policy du = -K dx - k.
+  Mat5x10 K = Mat5x10::Zero();
+  Vec5<double> k = Vec5<double>::Zero();
+};
+
+class CostToGo {
+ public:
+  // False, with *why, if the recursion does not become periodic within
+  // max_strides or a step is not solvable.
+  static bool Compute(const BipedModel& model, const Gait& gait, const CostToGoOptions& options,
+                      CostToGo* out, std::string* why);
+
+  const std::vector<CostToGoNode>& nodes() const { return nodes_; }
+  // The node whose phase is nearest s; s >= T gives the last (pre-impact).
+  int NearestNode(double s) const;
+  // Saltation matrix and periodicity defect of the impact (see above).
+  const Mat10& saltation() const { return saltation_; }
+  const Vec10& impact_defect() const { return impact_defect_; }
+  int strides() const { return strides_; }
+  double last_change() const { return last_change_; }
+  // Eigenvalues raised to the floor, over all nodes, and the smallest ratio
+  // lambda_min / lambda_max of any P_k before the floor.
+  int floored_eigenvalues() const { return floored_; }
+  double min_eigenvalue_ratio() const { return min_ratio_; }
+  // The linear closed loop's monodromy over one stride (S prod (A - B K)) and
+  // its eigenvalues: the LQ's own Floquet multipliers.
+  const Mat10& monodromy() const { return monodromy_; }
+  std::vector<std::complex<double>> Multipliers() const;
+
+ private:
+  std::vector<CostToGoNode> nodes_;
+  Mat10 saltation_ = Mat10::Zero();
+  Vec10 impact_defect_ = Vec10::Zero();
+  Mat10 monodromy_ = Mat10::Zero();
+  int strides_ = 0;
+  double last_change_ = 0.0;
+  int floored_ = 0;
+  double min_ratio_ = 0.0;
+};
+
+}  // namespace biped
+
+#endif  // BIPED_COST_TO_GO_H_

@@ -1,0 +1,240 @@
+#include "biped/cost_to_go.h"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+
+#include "Eigen/Cholesky"
+#include "Eigen/Eigenvalues"
+#include "biped/io.h"
+#include "ceres/cost_function.h"
+#include "glog/logging.h"
+#include "residuals/cost_to_go_endpoint.h"
+
+namespace biped {
+namespace {
+
+const Vec2<double> kNoForce = Vec2<double>::Zero();
+
+// Value and Jacobian (row-major, one block per parameter) of a cost function
+// with parameter blocks of 10 and 5 (or 10 alone).
+template <int kRows>
+void Linearize(const ceres::CostFunction& cost, const double* x, const double* u,
+               Eigen::Matrix<double, kRows, 1>* value,
+               Eigen::Matrix<double, kRows, 10, Eigen::RowMajor>* jx,
+               Eigen::Matrix<double, kRows, 5, Eigen::RowMajor>* ju) {
+  const double* params[2] = {x, u};
+  double* jacobians[2] = {jx->data(), ju != nullptr ? ju->data() : nullptr};
+  CHECK(cost.Evaluate(params, value->data(), jacobians));
+}
+
+Vec10 StateOf(const GaitState& s) {
+  Vec10 x;
+  x << s.q, s.qd;
+  return x;
+}
+
+}  // namespace
+
+std::optional<OptionError> CostToGoOptions::Validate() const {
+  if (!(step_s > 0.0 && step_s <= 0.1)) return OptionError{"step_s", "must be in (0, 0.1] s"};
+  for (const auto& [field, w] : {std::pair<const char*, double>{"wu", wu}, {"wv", wv},
+                                 {"wr", wr}}) {
+    if (!(w >= 0.0 && std::isfinite(w))) return OptionError{field, "must be a finite number >= 0"};
+  }
+  if (!(wu > 0.0)) return OptionError{"wu", "must be > 0 (the step's torque Hessian)"};
+  if (!(epsilon > 0.0 && epsilon < 1.0)) return OptionError{"epsilon", "must be in (0, 1)"};
+  if (!std::isfinite(vd_mps)) return OptionError{"vd_mps", "must be finite"};
+  if (!(tolerance > 0.0 && tolerance < 1.0)) return OptionError{"tolerance", "must be in (0, 1)"};
+  if (max_strides < 1) return OptionError{"max_strides", "must be >= 1"};
+  if (!(eigenvalue_floor >= 0.0 && eigenvalue_floor < 1.0)) {
+    return OptionError{"eigenvalue_floor", "must be in [0, 1)"};
+  }
+  return std::nullopt;
+}
+
+bool CostToGo::Compute(const BipedModel& model, const Gait& gait, const CostToGoOptions& o,
+                       CostToGo* out, std::string* why) {
+  if (const std::optional<OptionError> e = o.Validate()) {
+    *why = e->field + ": " + e->message;
+    return false;
+  }
+  if (!(gait.T > 0.0) || gait.nodes.size() < 2) {
+    *why = "the gait has no duration";
+    return false;
+  }
+  CostToGo c;
+  // The grid: the first step short, the last ending at T.
+  const int num_steps = std::max(1, static_cast<int>(std::ceil(gait.T / o.step_s - 1e-9)));
+  const double first = gait.T - (num_steps - 1) * o.step_s;
+  c.nodes_.resize(num_steps + 1);
+  for (int k = 0; k <= num_steps; ++k) {
+    CostToGoNode& n = c.nodes_[k];
+    n.s = k == 0 ? 0.0 : (k == num_steps ? gait.T : first + (k - 1) * o.step_s);
+    n.x = StateOf(InterpolateGait(gait, n.s));
+  }
+
+  // The steps' linear models and running costs about the nominal torques.
+  for (int k = 0; k < num_steps; ++k) {
+    CostToGoNode& n = c.nodes_[k];
+    const Vec10& x0 = n.x;
+    const Vec10& x1 = c.nodes_[k + 1].x;
+    n.h = c.nodes_[k + 1].s - n.s;
+    const double h = n.h;
+    n.gamma = o.discounted ? std::pow(o.epsilon, h) : 1.0;
+    const Vec5<double> q0 = x0.head<5>(), qd0 = x0.tail<5>();
+    const Vec5<double> qdd = 0.5 * (2.0 * (x1.head<5>() - q0 - h * qd0) / (h * h) +
+                                    (x1.tail<5>() - qd0) / h);
+    n.u_nominal = model.InverseDynamics(q0, qd0, qdd, kNoForce);
+
+    std::unique_ptr<ceres::CostFunction> step(RhcStepModel::Create(&model, h));
+    Vec10 f;
+    Eigen::Matrix<double, 10, 10, Eigen::RowMajor> ax;
+    Eigen::Matrix<double, 10, 5, Eigen::RowMajor> bu;
+    Linearize<10>(*step, x0.data(), n.u_nominal.data(), &f, &ax, &bu);
+    n.A = ax;
+    n.B = bu;
+    n.d = f - x1;
+
+    std::unique_ptr<ceres::CostFunction> stage(RhcStageCost::Create(
+        RhcStageCost(&model, h, o.epsilon, o.wu, o.wv, o.wr, o.vd_mps)));
+    Eigen::Matrix<double, 7, 1> r;
+    Eigen::Matrix<double, 7, 10, Eigen::RowMajor> jx;
+    Eigen::Matrix<double, 7, 5, Eigen::RowMajor> ju;
+    Linearize<7>(*stage, x0.data(), n.u_nominal.data(), &r, &jx, &ju);
+    Eigen::Matrix<double, 7, 15> j;
+    j << jx, ju;
+    n.H = j.transpose() * j;
+    n.grad = j.transpose() * r;
+  }
+
+  // The impact: Jacobian of Delta and the saltation of the event.
+  const CostToGoNode& last = c.nodes_.back();
+  {
+    std::unique_ptr<ceres::CostFunction> impact(RhcImpactMap::Create(&model));
+    Vec10 x_plus;
+    Eigen::Matrix<double, 10, 10, Eigen::RowMajor> jd;
+    const double* params[1] = {last.x.data()};
+    double* jacobians[1] = {jd.data()};
+    CHECK(impact->Evaluate(params, x_plus.data(), jacobians));
+    const Mat10 dd = jd;
+    const Vec5<double> q_m = last.x.head<5>(), qd_m = last.x.tail<5>();
+    Vec10 f_minus, f_plus;
+    f_minus << qd_m, model.ForwardDynamics(q_m, qd_m, gait.nodes.back().u, kNoForce);
+    f_plus << x_plus.tail<5>(),
+        model.ForwardDynamics(Vec5<double>(x_plus.head<5>()), Vec5<double>(x_plus.tail<5>()),
+                              gait.nodes.front().u, kNoForce);
+    Vec10 grad_y = Vec10::Zero();
+    grad_y.head<5>() = model.Jacobian(Point::kSwingFoot, q_m).row(1).transpose();
+    const double rate = grad_y.dot(f_minus);  // < 0: the foot comes down
+    if (!(rate < 0.0)) {
+      *why = "the gait's swing foot does not descend at the impact (dy/dt = " +
+             FormatShort(rate) + " m/s)";
+      return false;
+    }
+    c.saltation_ = dd + (f_plus - dd * f_minus) * grad_y.transpose() / rate;
+    c.impact_defect_ = x_plus - c.nodes_.front().x;
+  }
+
+  // The periodic recursion, stride after stride.
+  Mat10 p_next = Mat10::Zero();  // V_0 of the next stride
+  Vec10 g_next = Vec10::Zero();
+  const Mat10& s = c.saltation_;
+  const Vec10& e = c.impact_defect_;
+  bool converged = false;
+  for (int stride = 1; stride <= o.max_strides && !converged; ++stride) {
+    Mat10 p = s.transpose() * p_next * s;
+    p = 0.5 * (p + p.transpose()).eval();
+    Vec10 g = s.transpose() * (p_next * e + g_next);
+    c.nodes_.back().P = p;
+    c.nodes_.back().g = g;
+    for (int k = num_steps - 1; k >= 0; --k) {
+      CostToGoNode& n = c.nodes_[k];
+      const Mat10 pg = n.gamma * p;
+      const Vec10 w = pg * n.d + n.gamma * g;
+      const Mat10 qxx = n.H.topLeftCorner<10, 10>() + n.A.transpose() * pg * n.A;
+      const Mat5x10 qux = n.H.bottomLeftCorner<5, 10>() + n.B.transpose() * pg * n.A;
+      const Mat5<double> quu = n.H.bottomRightCorner<5, 5>() + n.B.transpose() * pg * n.B;
+      const Vec10 qx = n.grad.head<10>() + n.A.transpose() * w;
+      const Vec5<double> qu = n.grad.tail<5>() + n.B.transpose() * w;
+      const Eigen::LLT<Mat5<double>> llt(quu);
+      if (llt.info() != Eigen::Success) {
+        *why = "the torque Hessian of step " + std::to_string(k) + " is not positive definite";
+        return false;
+      }
+      n.K = llt.solve(qux);
+      n.k = llt.solve(qu);
+      p = qxx - qux.transpose() * n.K;
+      p = 0.5 * (p + p.transpose()).eval();
+      g = qx - qux.transpose() * n.k;
+      n.P = p;
+      n.g = g;
+    }
+    const double scale_p = std::max(p.cwiseAbs().maxCoeff(), 1e-300);
+    const double scale_g = std::max(g.cwiseAbs().maxCoeff(), 1e-300);
+    c.last_change_ = std::max((p - p_next).cwiseAbs().maxCoeff() / scale_p,
+                              (g - g_next).cwiseAbs().maxCoeff() / scale_g);
+    converged = stride > 1 && c.last_change_ < o.tolerance;
+    c.strides_ = stride;
+    p_next = p;
+    g_next = g;
+  }
+  if (!converged) {
+    *why = "the recursion is not periodic after " + std::to_string(o.max_strides) +
+           " strides (last relative change " + FormatShort(c.last_change_) + ")";
+    return false;
+  }
+
+  // The endpoint's square roots, with the eigenvalue floor.
+  c.min_ratio_ = 1.0;
+  for (CostToGoNode& n : c.nodes_) {
+    const Eigen::SelfAdjointEigenSolver<Mat10> eig(n.P);
+    Vec10 lambda = eig.eigenvalues();
+    const double top = lambda.maxCoeff();
+    if (!(top > 0.0)) {
+      *why = "P at s = " + FormatShort(n.s) + " has no positive eigenvalue";
+      return false;
+    }
+    c.min_ratio_ = std::min(c.min_ratio_, lambda.minCoeff() / top);
+    const double floor = o.eigenvalue_floor * top;
+    for (int i = 0; i < 10; ++i) {
+      if (lambda(i) < floor) {
+        lambda(i) = floor;
+        ++c.floored_;
+      }
+    }
+    const Vec10 root = lambda.cwiseSqrt();
+    n.R = root.asDiagonal() * eig.eigenvectors().transpose();
+    n.c = root.cwiseInverse().asDiagonal() * (eig.eigenvectors().transpose() * n.g);
+  }
+
+  // The LQ closed loop's monodromy.
+  Mat10 phi = Mat10::Identity();
+  for (int k = 0; k < num_steps; ++k) {
+    const CostToGoNode& n = c.nodes_[k];
+    phi = ((n.A - n.B * n.K) * phi).eval();
+  }
+  c.monodromy_ = s * phi;
+  *out = std::move(c);
+  return true;
+}
+
+int CostToGo::NearestNode(double s) const {
+  if (s >= nodes_.back().s) return static_cast<int>(nodes_.size()) - 1;
+  int best = 0;
+  for (int k = 1; k < static_cast<int>(nodes_.size()); ++k) {
+    if (std::abs(nodes_[k].s - s) < std::abs(nodes_[best].s - s)) best = k;
+  }
+  return best;
+}
+
+std::vector<std::complex<double>> CostToGo::Multipliers() const {
+  const Eigen::EigenSolver<Mat10> eig(monodromy_);
+  std::vector<std::complex<double>> m(eig.eigenvalues().data(), eig.eigenvalues().data() + 10);
+  std::sort(m.begin(), m.end(), [](const std::complex<double>& a, const std::complex<double>& b) {
+    return std::abs(a) > std::abs(b);
+  });
+  return m;
+}
+
+}  // namespace biped

@@ -1,0 +1,282 @@
+// The gait's cost-to-go (include/biped/cost_to_go.h): its grid, P symmetric
+// positive semidefinite, the endpoint's square root, and P and g against an
+// independent evaluation, the cost of the linear closed loop simulated
+// forward from random perturbations.  The functors' derivatives are in
+// residuals_test.cc; their values against their formulas here.
+#include <cmath>
+#include <random>
+#include <string>
+
+#include "Eigen/Eigenvalues"
+#include "biped/cost_to_go.h"
+#include "biped/gait.h"
+#include "biped/model.h"
+#include "ceres/cost_function.h"
+#include "gtest/gtest.h"
+#include "residuals/cost_to_go_endpoint.h"
+#include "residuals/rhc_interval_residual.h"
+
+namespace biped {
+namespace {
+
+const BipedModel& Model() {
+  static const BipedModel model;
+  return model;
+}
+
+const Gait& ExperimentGait() {
+  static const Gait gait = [] {
+    Gait g;
+    std::string error;
+    CHECK(ReadGaitFile(std::string(BIPED_SOURCE_DIR) + "/data/gait_vd0.5_experiment.csv", &g,
+                       &error))
+        << error;
+    return g;
+  }();
+  return gait;
+}
+
+CostToGo Compute(const CostToGoOptions& options) {
+  CostToGo c;
+  std::string why;
+  EXPECT_TRUE(CostToGo::Compute(Model(), ExperimentGait(), options, &c, &why)) << why;
+  return c;
+}
+
+const CostToGo& Discounted() {
+  static const CostToGo c = Compute(CostToGoOptions());
+  return c;
+}
+
+using Vec15 = Eigen::Matrix<double, 15, 1>;
+
+// The running cost of a node's step at (dx, du), less its value at zero.
+double StageCost(const CostToGoNode& n, const Vec10& dx, const Vec5<double>& du) {
+  Vec15 z;
+  z << dx, du;
+  return 0.5 * z.dot(n.H * z) + n.grad.dot(z);
+}
+
+// The discounted cost of the linear closed loop (the LQ policy, the affine
+// steps and the impact's saltation and defect) from dx at node `start`, over
+// `strides` strides, less the same from dx = 0: the forward evaluation of
+// V(dx) - V(0) = 1/2 dx^T P dx + g^T dx.
+double ClosedLoopCost(const CostToGo& c, int start, const Vec10& dx0, int strides,
+                      const Vec5<double>& first_du_offset) {
+  const std::vector<CostToGoNode>& nodes = c.nodes();
+  const int last = static_cast<int>(nodes.size()) - 1;
+  auto run = [&](const Vec10& from, const Vec5<double>& offset) {
+    Vec10 dx = from;
+    double cost = 0.0, discount = 1.0;
+    int k = start;
+    bool first = true;
+    for (int stride = 0; stride < strides;) {
+      if (k == last) {
+        dx = c.saltation() * dx + c.impact_defect();
+        k = 0;
+        ++stride;
+        continue;
+      }
+      const CostToGoNode& n = nodes[k];
+      Vec5<double> du = -n.K * dx - n.k;
+      if (first) du += offset;
+      first = false;
+      cost += discount * StageCost(n, dx, du);
+      dx = n.A * dx + n.B * du + n.d;
+      discount *= n.gamma;
+      ++k;
+    }
+    return cost;
+  };
+  return run(dx0, first_du_offset) - run(Vec10::Zero(), Vec5<double>::Zero());
+}
+
+TEST(CostToGoTest, GridEndsAtTheImpactWithStepsOfTc) {
+  const CostToGo& c = Discounted();
+  const std::vector<CostToGoNode>& nodes = c.nodes();
+  const double tc = CostToGoOptions().step_s;
+  ASSERT_GE(nodes.size(), 3u);
+  EXPECT_EQ(nodes.front().s, 0.0);
+  EXPECT_EQ(nodes.back().s, ExperimentGait().T);
+  EXPECT_GT(nodes[0].h, 0.0);
+  EXPECT_LE(nodes[0].h, tc + 1e-12);
+  for (size_t k = 1; k + 1 < nodes.size(); ++k) EXPECT_NEAR(nodes[k].h, tc, 1e-12) << k;
+  EXPECT_NEAR(nodes[1].x(0), InterpolateGait(ExperimentGait(), nodes[1].s).q(0), 1e-15);
+  EXPECT_EQ(c.NearestNode(ExperimentGait().T + 0.005), static_cast<int>(nodes.size()) - 1);
+  EXPECT_EQ(c.NearestNode(nodes[5].s + 0.4 * tc), 5);
+}
+
+TEST(CostToGoTest, PeriodicSymmetricPositiveSemidefinite) {
+  const CostToGo& c = Discounted();
+  EXPECT_GT(c.strides(), 1);
+  EXPECT_LT(c.last_change(), CostToGoOptions().tolerance);
+  for (const CostToGoNode& n : c.nodes()) {
+    const double scale = n.P.cwiseAbs().maxCoeff();
+    EXPECT_LT((n.P - n.P.transpose()).cwiseAbs().maxCoeff(), 1e-14 * scale) << n.s;
+    const Eigen::SelfAdjointEigenSolver<Mat10> eig(n.P);
+    EXPECT_GT(eig.eigenvalues().minCoeff(), -1e-10 * eig.eigenvalues().maxCoeff()) << n.s;
+    // The endpoint's square root: R^T R = P (but for the floored
+    // eigenvalues, <= 1e-12 of the largest) and R^T c = g.
+    EXPECT_LT((n.R.transpose() * n.R - n.P).cwiseAbs().maxCoeff(), 1e-9 * scale) << n.s;
+    EXPECT_LT((n.R.transpose() * n.c - n.g).cwiseAbs().maxCoeff(),
+              1e-6 * std::max(1.0, n.g.cwiseAbs().maxCoeff()))
+        << n.s;
+  }
+}
+
+// The periodic solution is a fixed point: one more stride from node 0's P and
+// g through the impact gives them back (checked by the recursion itself, to
+// the tolerance); here the forward check, independent of the recursion's
+// algebra: the closed loop's cost from random dx against the expansion.
+TEST(CostToGoTest, ExpansionIsTheClosedLoopCost) {
+  const CostToGo& c = Discounted();
+  std::mt19937 rng(7);
+  std::normal_distribution<double> normal;
+  for (const int start : {0, 1, 40, static_cast<int>(c.nodes().size()) - 2}) {
+    const CostToGoNode& n = c.nodes()[start];
+    for (int trial = 0; trial < 5; ++trial) {
+      Vec10 dx;
+      for (int i = 0; i < 10; ++i) dx(i) = (i < 5 ? 0.01 : 0.1) * normal(rng);
+      const double expected = 0.5 * dx.dot(n.P * dx) + n.g.dot(dx);
+      const double simulated = ClosedLoopCost(c, start, dx, 60, Vec5<double>::Zero());
+      EXPECT_NEAR(simulated, expected, 1e-8 * std::abs(expected) + 1e-14)
+          << "node " << start << " trial " << trial;
+    }
+  }
+}
+
+// The LQ policy is optimal: any other first torque costs more.
+TEST(CostToGoTest, PolicyIsOptimal) {
+  const CostToGo& c = Discounted();
+  std::mt19937 rng(11);
+  std::normal_distribution<double> normal;
+  Vec10 dx;
+  for (int i = 0; i < 10; ++i) dx(i) = (i < 5 ? 0.01 : 0.1) * normal(rng);
+  const double best = ClosedLoopCost(c, 20, dx, 60, Vec5<double>::Zero());
+  for (int trial = 0; trial < 10; ++trial) {
+    Vec5<double> offset;
+    for (int i = 0; i < 5; ++i) offset(i) = normal(rng);
+    EXPECT_GT(ClosedLoopCost(c, 20, dx, 60, offset), best) << trial;
+  }
+}
+
+TEST(CostToGoTest, UndiscountedIsPeriodicToo) {
+  CostToGoOptions o;
+  o.discounted = false;
+  const CostToGo c = Compute(o);
+  EXPECT_LT(c.last_change(), o.tolerance);
+  for (const CostToGoNode& n : c.nodes()) EXPECT_EQ(n.gamma, 1.0);
+}
+
+TEST(CostToGoTest, RejectsBadOptions) {
+  CostToGoOptions o;
+  o.step_s = 0.0;
+  CostToGo c;
+  std::string why;
+  EXPECT_FALSE(CostToGo::Compute(Model(), ExperimentGait(), o, &c, &why));
+  EXPECT_NE(why.find("step_s"), std::string::npos) << why;
+}
+
+// --- The functors' values against their formulas.
+
+Vec10 RandomState(std::mt19937* rng) {
+  std::uniform_real_distribution<double> q(-0.5, 0.5), qd(-2, 2);
+  Vec10 x;
+  for (int i = 0; i < 5; ++i) {
+    x(i) = q(*rng);
+    x(5 + i) = qd(*rng);
+  }
+  return x;
+}
+
+TEST(CostToGoFunctorsTest, StepModelIsTheRhcStencilWithTheDynamicsSolved) {
+  std::mt19937 rng(3);
+  const double h = 0.01;
+  for (int trial = 0; trial < 10; ++trial) {
+    const Vec10 x = RandomState(&rng);
+    Vec5<double> u;
+    for (int i = 0; i < 5; ++i) u(i) = 50.0 * std::sin(trial + i);
+    Vec10 x1;
+    ASSERT_TRUE(RhcStepModel(&Model(), h)(x.data(), u.data(), x1.data()));
+    // The RHC's dynamics defect is zero at that q(1), and qd(1) is its end velocity.
+    double ghost[5], defect[5];
+    RhcGhostNode(x1.data(), x.data() + 5, h, ghost);
+    DynamicsConstraint(&Model(), 1)(ghost, x.data(), x1.data(), u.data(), &h, defect);
+    for (int i = 0; i < 5; ++i) {
+      EXPECT_NEAR(defect[i], 0.0, 1e-9);
+      EXPECT_NEAR(x1(5 + i), RhcEndVelocity(x1(i), x(i), x(5 + i), h), 1e-12);
+    }
+  }
+}
+
+TEST(CostToGoFunctorsTest, StageCostIsTheRunningCost) {
+  std::mt19937 rng(5);
+  const double h = 0.01, wu = 1e-4, wv = 1e2, wr = 1e-6, vd = 0.5;
+  const Vec2<double> kNoForce = Vec2<double>::Zero();
+  const RhcStageCost stage(&Model(), h, std::exp(-1.0), wu, wv, wr, vd);
+  for (int trial = 0; trial < 10; ++trial) {
+    const Vec10 x = RandomState(&rng);
+    Vec5<double> u;
+    for (int i = 0; i < 5; ++i) u(i) = 30.0 * std::cos(trial + 2 * i);
+    Eigen::Matrix<double, 7, 1> r;
+    ASSERT_TRUE(stage(x.data(), u.data(), r.data()));
+    const Vec5<double> q = x.head<5>(), qd = x.tail<5>();
+    const Vec5<double> qdd = Model().ForwardDynamics(q, qd, u, kNoForce);
+    const double v = Model().Velocity(Point::kHip, q, qd)(0);
+    const double f1h = Model().GroundReaction(q, qd, qdd, kNoForce)(0);
+    const double expected = h * (wu * u.squaredNorm() + wv * (v - vd) * (v - vd) + wr * f1h * f1h);
+    EXPECT_NEAR(r.squaredNorm(), expected, 1e-9 * expected);
+  }
+}
+
+TEST(CostToGoFunctorsTest, ImpactMapIsTheModelsImpact) {
+  std::mt19937 rng(9);
+  const Vec10 x = RandomState(&rng);
+  Vec10 x_plus;
+  ASSERT_TRUE(RhcImpactMap(&Model())(x.data(), x_plus.data()));
+  const ImpactResult<double> impact =
+      Model().Impact(Vec5<double>(x.head<5>()), Vec5<double>(x.tail<5>()));
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_EQ(x_plus(i), impact.q_plus(i));
+    EXPECT_NEAR(x_plus(5 + i), impact.qd_plus(i), 1e-12);
+  }
+}
+
+TEST(CostToGoFunctorsTest, EndpointIsTheDiscountedExpansion) {
+  const CostToGo& c = Discounted();
+  const CostToGoNode& n = c.nodes()[30];
+  RhcConstants state;
+  CostToGoConstants expansion;
+  const double tc = 0.01, gamma = std::exp(-tc);
+  for (int i = 0; i < 5; ++i) {
+    state.q0[i] = n.x(i) - 0.01 * n.x(5 + i);
+    state.qd0[i] = n.x(5 + i) + 0.1 * std::sin(i);
+  }
+  Eigen::Map<Eigen::Matrix<double, 10, 10, Eigen::RowMajor>>(expansion.r) = n.R;
+  for (int i = 0; i < 10; ++i) {
+    expansion.reference[i] = n.x(i);
+    expansion.c[i] = n.c(i);
+  }
+  expansion.sqrt_discount = std::sqrt(gamma);
+  const CostToGoEndpoint endpoint(tc, &state, &expansion);
+  // 1/2 ||r||^2 - gamma (g^T dx + 1/2 dx^T P dx) is the same constant at any q(1).
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> step(-0.01, 0.01);
+  double constant = 0.0;
+  for (int trial = 0; trial < 5; ++trial) {
+    Vec5<double> q1;
+    for (int i = 0; i < 5; ++i) q1(i) = n.x(i) + step(rng);
+    Vec10 r, dx;
+    ASSERT_TRUE(endpoint(q1.data(), r.data()));
+    for (int i = 0; i < 5; ++i) {
+      dx(i) = q1(i) - n.x(i);
+      dx(5 + i) = RhcEndVelocity(q1(i), state.q0[i], state.qd0[i], tc) - n.x(5 + i);
+    }
+    const double value = 0.5 * r.squaredNorm() - gamma * (n.g.dot(dx) + 0.5 * dx.dot(n.P * dx));
+    if (trial == 0) constant = value;
+    EXPECT_NEAR(value, constant, 1e-9 * std::max(1.0, std::abs(constant)));
+  }
+}
+
+}  // namespace
+}  // namespace biped
