@@ -6,6 +6,7 @@
 
 #include "Eigen/Cholesky"
 #include "Eigen/Eigenvalues"
+#include "Eigen/LU"
 #include "biped/io.h"
 #include "ceres/cost_function.h"
 #include "glog/logging.h"
@@ -86,6 +87,9 @@ bool CostToGo::Compute(const BipedModel& model, const Gait& gait, const CostToGo
     const Vec5<double> qdd = 0.5 * (2.0 * (x1.head<5>() - q0 - h * qd0) / (h * h) +
                                     (x1.tail<5>() - qd0) / h);
     n.u_nominal = model.InverseDynamics(q0, qd0, qdd, kNoForce);
+    // With the ankle's torque fixed, u1 is the gait's (Table 2: 0), and the
+    // step's defect d carries what that changes.
+    if (o.ankle_torque_fixed) n.u_nominal(0) = InterpolateGait(gait, n.s).u(0);
 
     std::unique_ptr<ceres::CostFunction> step(RhcStepModel::Create(&model, h));
     Vec10 f;
@@ -142,6 +146,16 @@ bool CostToGo::Compute(const BipedModel& model, const Gait& gait, const CostToGo
   const Mat10& s = c.saltation_;
   const Vec10& e = c.impact_defect_;
   bool converged = false;
+  // The free torques (selection E) and the posture rows the last step ends at
+  // (C): all five each, or, with the ankle's torque fixed, u2..u5 and
+  // q2..q5 (the swing foot's arrival at the ground, the event, then sets q1).
+  const int num_free = o.ankle_torque_fixed ? 4 : 5;
+  Eigen::MatrixXd free_torques = Eigen::MatrixXd::Zero(5, num_free);
+  Eigen::MatrixXd ended = Eigen::MatrixXd::Zero(num_free, 10);
+  for (int i = 0; i < num_free; ++i) {
+    free_torques(5 - num_free + i, i) = 1.0;
+    ended(i, 5 - num_free + i) = 1.0;
+  }
   for (int stride = 1; stride <= o.max_strides && !converged; ++stride) {
     Mat10 p = s.transpose() * p_next * s;
     p = 0.5 * (p + p.transpose()).eval();
@@ -157,16 +171,37 @@ bool CostToGo::Compute(const BipedModel& model, const Gait& gait, const CostToGo
       const Mat5<double> quu = n.H.bottomRightCorner<5, 5>() + n.B.transpose() * pg * n.B;
       const Vec10 qx = n.grad.head<10>() + n.A.transpose() * w;
       const Vec5<double> qu = n.grad.tail<5>() + n.B.transpose() * w;
-      const Eigen::LLT<Mat5<double>> llt(quu);
-      if (llt.info() != Eigen::Success) {
-        *why = "the torque Hessian of step " + std::to_string(k) + " is not positive definite";
-        return false;
+      // The free torques du = E dv (all five, or the four but the ankle's).
+      const Eigen::MatrixXd& sel = free_torques;
+      if (o.final_posture_fixed && k == num_steps - 1) {
+        // The torques that end the step at the posture (rows `ended` of q):
+        // C B E dv = -C (A dx + d); then the cost of that affine policy, exactly.
+        const Eigen::MatrixXd cbe = ended * n.B * sel;
+        const Eigen::PartialPivLU<Eigen::MatrixXd> lu(cbe);
+        n.K = sel * lu.solve(ended * n.A);
+        n.k = sel * lu.solve(ended * n.d);
+        Eigen::Matrix<double, 15, 10> m;
+        m << Mat10::Identity(), -n.K;
+        Eigen::Matrix<double, 15, 1> m0;
+        m0 << Vec10::Zero(), -n.k;
+        const Mat10 a_cl = n.A - n.B * n.K;
+        const Vec10 d_cl = n.d - n.B * n.k;
+        p = m.transpose() * n.H * m + a_cl.transpose() * pg * a_cl;
+        p = 0.5 * (p + p.transpose()).eval();
+        g = m.transpose() * (n.H * m0 + n.grad) + a_cl.transpose() * (pg * d_cl + n.gamma * g);
+      } else {
+        const Eigen::MatrixXd quu_free = sel.transpose() * quu * sel;
+        const Eigen::LLT<Eigen::MatrixXd> llt(quu_free);
+        if (llt.info() != Eigen::Success) {
+          *why = "the torque Hessian of step " + std::to_string(k) + " is not positive definite";
+          return false;
+        }
+        n.K = sel * llt.solve(sel.transpose() * qux);
+        n.k = sel * llt.solve(sel.transpose() * qu);
+        p = qxx - qux.transpose() * n.K;
+        p = 0.5 * (p + p.transpose()).eval();
+        g = qx - qux.transpose() * n.k;
       }
-      n.K = llt.solve(qux);
-      n.k = llt.solve(qu);
-      p = qxx - qux.transpose() * n.K;
-      p = 0.5 * (p + p.transpose()).eval();
-      g = qx - qux.transpose() * n.k;
       n.P = p;
       n.g = g;
     }

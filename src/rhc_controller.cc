@@ -186,6 +186,8 @@ void RhcController::ComputeCostToGo(const Gait& gait) {
   o.epsilon = options_.epsilon;
   o.vd_mps = options_.vd_mps;
   o.discounted = options_.cost_to_go_discounted;
+  o.final_posture_fixed = options_.cost_to_go_final_posture_fixed;
+  o.ankle_torque_fixed = options_.cost_to_go_ankle_torque_fixed;
   const auto start = std::chrono::steady_clock::now();
   auto cost_to_go = std::make_unique<CostToGo>();
   std::string why;
@@ -305,6 +307,10 @@ void RhcController::WriteSummaryFields(JsonWriter* json) const {
   if (cost_to_go_ != nullptr) {
     json->Key("rhc_endpoint").Value("cost_to_go");
     json->Key("rhc_cost_to_go_discounted").Value(options_.cost_to_go_discounted);
+    json->Key("rhc_cost_to_go_linear_term").Value(options_.cost_to_go_linear_term);
+    json->Key("rhc_cost_to_go_final_posture_fixed")
+        .Value(options_.cost_to_go_final_posture_fixed);
+    json->Key("rhc_cost_to_go_ankle_torque_fixed").Value(options_.cost_to_go_ankle_torque_fixed);
     json->Key("rhc_cost_to_go_seconds").Value(cost_to_go_seconds_);
     json->Key("rhc_cost_to_go_strides").Value(cost_to_go_->strides());
     json->Key("rhc_cost_to_go_floored_eigenvalues").Value(cost_to_go_->floored_eigenvalues());

@@ -156,8 +156,29 @@ TEST(CostToGoTest, PolicyIsOptimal) {
   for (int trial = 0; trial < 10; ++trial) {
     Vec5<double> offset;
     for (int i = 0; i < 5; ++i) offset(i) = normal(rng);
+    offset(0) = 0.0;  // the ankle's torque is not free (ankle_torque_fixed)
     EXPECT_GT(ClosedLoopCost(c, 20, dx, 60, offset), best) << trial;
   }
+}
+
+// eq. 20 in the expansion: the linear closed loop ends every stride at the
+// gait's q2..q5 (q1 is the event's), whatever the perturbation.
+TEST(CostToGoTest, LastStepEndsAtTheFinalPosture) {
+  const CostToGo& c = Discounted();
+  ASSERT_TRUE(CostToGoOptions().final_posture_fixed && CostToGoOptions().ankle_torque_fixed);
+  const std::vector<CostToGoNode>& nodes = c.nodes();
+  std::mt19937 rng(17);
+  std::normal_distribution<double> normal;
+  Vec10 dx;
+  for (int i = 0; i < 10; ++i) dx(i) = (i < 5 ? 0.01 : 0.1) * normal(rng);
+  for (size_t k = 0; k + 1 < nodes.size(); ++k) {
+    const CostToGoNode& n = nodes[k];
+    const Vec5<double> du = -n.K * dx - n.k;
+    EXPECT_EQ(du(0), 0.0);  // the ankle's torque stays the gait's
+    dx = n.A * dx + n.B * du + n.d;
+  }
+  EXPECT_LT(dx.segment<4>(1).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_GT(dx.tail<5>().cwiseAbs().maxCoeff(), 1e-6);  // the rates are free
 }
 
 TEST(CostToGoTest, UndiscountedIsPeriodicToo) {

@@ -106,6 +106,12 @@ DEFINE_string(rhc_setting, "working",
 DEFINE_bool(rhc_cost_to_go_linear_term, true,
             "with --rhc_setting=cost_to_go: the cost-to-go's linear term g in the endpoint "
             "(false: g = 0, the gait the endpoint's minimizer)");
+DEFINE_bool(rhc_cost_to_go_final_posture_fixed, true,
+            "with --rhc_setting=cost_to_go: the cost-to-go of J1 with the stride ending at "
+            "the gait's qf (eq. 20, the gait's problem; false: of J1 alone)");
+DEFINE_bool(rhc_cost_to_go_ankle_torque_fixed, true,
+            "with --rhc_setting=cost_to_go: the cost-to-go with the ankle's torque at the "
+            "gait's (Table 2's u1 = 0; false: free in the expansion)");
 DEFINE_bool(rhc_cost_to_go_discounted, true,
             "with --rhc_setting=cost_to_go: the cost-to-go's recursion and endpoint "
             "discounted by eps (false: undiscounted, a diagnostic)");
@@ -332,6 +338,8 @@ std::unique_ptr<Controller> MakeController(const std::string& name, const Gait& 
       options = RhcOptions::CostToGoSetting();
       options.cost_to_go_discounted = FLAGS_rhc_cost_to_go_discounted;
       options.cost_to_go_linear_term = FLAGS_rhc_cost_to_go_linear_term;
+      options.cost_to_go_final_posture_fixed = FLAGS_rhc_cost_to_go_final_posture_fixed;
+      options.cost_to_go_ankle_torque_fixed = FLAGS_rhc_cost_to_go_ankle_torque_fixed;
     } else if (FLAGS_rhc_setting != "working") {
       tools::FlagError("rhc_setting", "unknown setting '" + FLAGS_rhc_setting +
                                           "' (valid: working, paper, cost_to_go)");

@@ -38,7 +38,16 @@
 // just before and after with the gait's first and last torques) and
 // e = Delta(xo(T)) - xo(0) the gait's periodicity defect.  The recursion
 // runs backward stride after stride from V = 0 until P_0 and g_0 repeat to
-// `tolerance` (relative, max norm).  Each P_k is symmetrized; its
+// `tolerance` (relative, max norm).
+//
+// With final_posture_fixed, the stride's last step must end at q(T) = qf (eq.
+// 20, the constraint the gait is optimal under; J1 alone would choose another
+// step): with C = [I 0], C B invertible (B's q rows are h^2/2 M^-1), the last
+// step's torque is determined, du = -(C B)^-1 C (A dx + d), and the step
+// before the impact is V_K-1(dx) = l(dx, du) + gamma V_K(A dx + B du + d),
+// V_K(dx) = V_0(S dx + e) on dq = 0.  The last node keeps V_0(S dx + e)
+// unconstrained (the endpoint past the gait's end: the constraint is then
+// behind the robot).  Each P_k is symmetrized; its
 // eigenvalues below `eigenvalue_floor` times its largest are raised to that
 // floor (counted and reported) before the square root R_k (P = R^T R) and
 // c_k = R_k^-T g_k the endpoint residual uses.
@@ -69,6 +78,14 @@ struct CostToGoOptions {
   double epsilon = 0.36787944117144233;
   double vd_mps = 0.5;
   bool discounted = true;  // false: gamma = 1 (a diagnostic)
+  // eq. 20 of the gait's problem: the stride ends at the posture qf = q(N).
+  // True: the expansion is the cost-to-go of J1 under that constraint (the
+  // problem the gait is optimal for); false: of J1 alone.
+  bool final_posture_fixed = true;
+  // Table 2's gait has u1 = 0 (no ankle torque): true keeps the ankle's torque
+  // at the gait's in the expansion (the gait's problem), false frees it (the
+  // RHC's |u1| <= 50 box, not in the expansion).
+  bool ankle_torque_fixed = true;
   double tolerance = 1e-10;
   int max_strides = 1000;
   double eigenvalue_floor = 1e-12;

@@ -61,6 +61,12 @@ struct RhcOptions {
   // The expansion's linear term g (true: V as computed; false: g = 0, the
   // gait the minimizer of V at every phase).
   bool cost_to_go_linear_term = true;
+  // The cost-to-go under eq. 20 (the stride ends at the gait's qf) or of J1
+  // alone (CostToGoOptions::final_posture_fixed).
+  bool cost_to_go_final_posture_fixed = true;
+  // The cost-to-go with the ankle's torque at the gait's (Table 2's u1 = 0)
+  // or free (CostToGoOptions::ankle_torque_fixed).
+  bool cost_to_go_ankle_torque_fixed = true;
 
   // The Lagrangian of eq. 16, as in the gait optimization (Table 2).
   double wu = 1e-4, wv = 1e2, wr = 1e-6;
