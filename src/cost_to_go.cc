@@ -7,6 +7,8 @@
 #include "Eigen/Cholesky"
 #include "Eigen/Eigenvalues"
 #include "Eigen/LU"
+#include "Eigen/QR"
+#include "Eigen/SVD"
 #include "biped/io.h"
 #include "ceres/cost_function.h"
 #include "glog/logging.h"
@@ -48,6 +50,7 @@ std::optional<OptionError> CostToGoOptions::Validate() const {
   if (!std::isfinite(vd_mps)) return OptionError{"vd_mps", "must be finite"};
   if (!(tolerance > 0.0 && tolerance < 1.0)) return OptionError{"tolerance", "must be in (0, 1)"};
   if (max_strides < 1) return OptionError{"max_strides", "must be >= 1"};
+  if (!(active_tolerance_rad >= 0.0)) return OptionError{"active_tolerance_rad", "must be >= 0"};
   if (!(eigenvalue_floor >= 0.0 && eigenvalue_floor < 1.0)) {
     return OptionError{"eigenvalue_floor", "must be in [0, 1)"};
   }
@@ -109,7 +112,8 @@ bool CostToGo::Compute(const BipedModel& model, const Gait& gait, const CostToGo
     Eigen::Matrix<double, 7, 15> j;
     j << jx, ju;
     n.H = j.transpose() * j;
-    n.grad = j.transpose() * r;
+    n.grad = o.stage_gradient ? Eigen::Matrix<double, 15, 1>(j.transpose() * r)
+                              : Eigen::Matrix<double, 15, 1>::Zero();
   }
 
   // The impact: Jacobian of Delta and the saltation of the event.
@@ -146,16 +150,34 @@ bool CostToGo::Compute(const BipedModel& model, const Gait& gait, const CostToGo
   const Mat10& s = c.saltation_;
   const Vec10& e = c.impact_defect_;
   bool converged = false;
-  // The free torques (selection E) and the posture rows the last step ends at
-  // (C): all five each, or, with the ankle's torque fixed, u2..u5 and
-  // q2..q5 (the swing foot's arrival at the ground, the event, then sets q1).
+  // The free torques (selection E): all five, or u2..u5 with the ankle's
+  // fixed.  Per step, the joints whose posture the step must end at (rows C of
+  // q at the next node): the gait's active boxes, and at the last step the
+  // final posture (q2..q5 with the ankle fixed: the swing foot's arrival at
+  // the ground, the event, then sets q1; all five otherwise).
   const int num_free = o.ankle_torque_fixed ? 4 : 5;
   Eigen::MatrixXd free_torques = Eigen::MatrixXd::Zero(5, num_free);
-  Eigen::MatrixXd ended = Eigen::MatrixXd::Zero(num_free, 10);
-  for (int i = 0; i < num_free; ++i) {
-    free_torques(5 - num_free + i, i) = 1.0;
-    ended(i, 5 - num_free + i) = 1.0;
+  for (int i = 0; i < num_free; ++i) free_torques(5 - num_free + i, i) = 1.0;
+  std::vector<Eigen::MatrixXd> held(num_steps);
+  for (int k = 0; k < num_steps; ++k) {
+    std::vector<int> joints;
+    const Vec10& next = c.nodes_[k + 1].x;
+    for (int i = 0; i < 5; ++i) {
+      const bool at_box = o.active_boxes_held &&
+                          (std::abs(next(i) - o.q_min(i)) < o.active_tolerance_rad ||
+                           std::abs(next(i) - o.q_max(i)) < o.active_tolerance_rad);
+      const bool final_row = o.final_posture_fixed && k == num_steps - 1 && i >= 5 - num_free;
+      if (at_box || final_row) joints.push_back(i);
+    }
+    if (static_cast<int>(joints.size()) > num_free) {
+      *why = "step " + std::to_string(k) + " holds more joints than it has torques";
+      return false;
+    }
+    held[k] = Eigen::MatrixXd::Zero(joints.size(), 10);
+    for (size_t r = 0; r < joints.size(); ++r) held[k](r, joints[r]) = 1.0;
+    if (k < num_steps - 1) c.held_rows_ += static_cast<int>(joints.size());
   }
+
   for (int stride = 1; stride <= o.max_strides && !converged; ++stride) {
     Mat10 p = s.transpose() * p_next * s;
     p = 0.5 * (p + p.transpose()).eval();
@@ -166,42 +188,66 @@ bool CostToGo::Compute(const BipedModel& model, const Gait& gait, const CostToGo
       CostToGoNode& n = c.nodes_[k];
       const Mat10 pg = n.gamma * p;
       const Vec10 w = pg * n.d + n.gamma * g;
-      const Mat10 qxx = n.H.topLeftCorner<10, 10>() + n.A.transpose() * pg * n.A;
       const Mat5x10 qux = n.H.bottomLeftCorner<5, 10>() + n.B.transpose() * pg * n.A;
       const Mat5<double> quu = n.H.bottomRightCorner<5, 5>() + n.B.transpose() * pg * n.B;
-      const Vec10 qx = n.grad.head<10>() + n.A.transpose() * w;
       const Vec5<double> qu = n.grad.tail<5>() + n.B.transpose() * w;
-      // The free torques du = E dv (all five, or the four but the ankle's).
       const Eigen::MatrixXd& sel = free_torques;
-      if (o.final_posture_fixed && k == num_steps - 1) {
-        // The torques that end the step at the posture (rows `ended` of q):
-        // C B E dv = -C (A dx + d); then the cost of that affine policy, exactly.
-        const Eigen::MatrixXd cbe = ended * n.B * sel;
-        const Eigen::PartialPivLU<Eigen::MatrixXd> lu(cbe);
-        n.K = sel * lu.solve(ended * n.A);
-        n.k = sel * lu.solve(ended * n.d);
-        Eigen::Matrix<double, 15, 10> m;
-        m << Mat10::Identity(), -n.K;
-        Eigen::Matrix<double, 15, 1> m0;
-        m0 << Vec10::Zero(), -n.k;
-        const Mat10 a_cl = n.A - n.B * n.K;
-        const Vec10 d_cl = n.d - n.B * n.k;
-        p = m.transpose() * n.H * m + a_cl.transpose() * pg * a_cl;
-        p = 0.5 * (p + p.transpose()).eval();
-        g = m.transpose() * (n.H * m0 + n.grad) + a_cl.transpose() * (pg * d_cl + n.gamma * g);
-      } else {
-        const Eigen::MatrixXd quu_free = sel.transpose() * quu * sel;
-        const Eigen::LLT<Eigen::MatrixXd> llt(quu_free);
+      const Eigen::MatrixXd qvv = sel.transpose() * quu * sel;
+      const Eigen::MatrixXd qvx = sel.transpose() * qux;
+      const Eigen::VectorXd qv = sel.transpose() * qu;
+      // The policy dv = -Kv dx - kv: unconstrained, or with the held rows
+      // C (A dx + B E dv + d) = 0 by the null space of G = C B E.
+      Eigen::MatrixXd kv_gain;
+      Eigen::VectorXd kv_offset;
+      const Eigen::MatrixXd& cr = held[k];
+      if (cr.rows() == 0) {
+        const Eigen::LLT<Eigen::MatrixXd> llt(qvv);
         if (llt.info() != Eigen::Success) {
           *why = "the torque Hessian of step " + std::to_string(k) + " is not positive definite";
           return false;
         }
-        n.K = sel * llt.solve(sel.transpose() * qux);
-        n.k = sel * llt.solve(sel.transpose() * qu);
-        p = qxx - qux.transpose() * n.K;
-        p = 0.5 * (p + p.transpose()).eval();
-        g = qx - qux.transpose() * n.k;
+        kv_gain = llt.solve(qvx);
+        kv_offset = llt.solve(qv);
+      } else {
+        const Eigen::MatrixXd gm = cr * n.B * sel;
+        const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(gm);
+        if (cod.rank() < gm.rows()) {
+          *why = "step " + std::to_string(k) + " cannot hold its joints";
+          return false;
+        }
+        const Eigen::MatrixXd pinv = cod.pseudoInverse();
+        const Eigen::MatrixXd kp = pinv * (cr * n.A);
+        const Eigen::VectorXd kp0 = pinv * (cr * n.d);
+        kv_gain = kp;
+        kv_offset = kp0;
+        if (gm.rows() < gm.cols()) {
+          const Eigen::JacobiSVD<Eigen::MatrixXd> svd(gm, Eigen::ComputeFullV);
+          const Eigen::MatrixXd null = svd.matrixV().rightCols(gm.cols() - gm.rows());
+          const Eigen::MatrixXd reduced = null.transpose() * qvv * null;
+          const Eigen::LLT<Eigen::MatrixXd> llt(reduced);
+          if (llt.info() != Eigen::Success) {
+            *why = "the reduced torque Hessian of step " + std::to_string(k) +
+                   " is not positive definite";
+            return false;
+          }
+          kv_gain += null * llt.solve(null.transpose() * (qvx - qvv * kp));
+          kv_offset += null * llt.solve(null.transpose() * (qv - qvv * kp0));
+        }
       }
+      n.K = sel * kv_gain;
+      n.k = sel * kv_offset;
+      // V_k of that affine policy, exactly: l(dx, du) + gamma V_k+1(A dx + B du + d).
+      Eigen::Matrix<double, 15, 10> m;
+      m << Mat10::Identity(), -n.K;
+      Eigen::Matrix<double, 15, 1> m0;
+      m0 << Vec10::Zero(), -n.k;
+      const Mat10 a_cl = n.A - n.B * n.K;
+      const Vec10 d_cl = n.d - n.B * n.k;
+      const Vec10 g_new =
+          m.transpose() * (n.H * m0 + n.grad) + a_cl.transpose() * (pg * d_cl + n.gamma * g);
+      p = m.transpose() * n.H * m + a_cl.transpose() * pg * a_cl;
+      p = 0.5 * (p + p.transpose()).eval();
+      g = g_new;
       n.P = p;
       n.g = g;
     }

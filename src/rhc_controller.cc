@@ -188,6 +188,10 @@ void RhcController::ComputeCostToGo(const Gait& gait) {
   o.discounted = options_.cost_to_go_discounted;
   o.final_posture_fixed = options_.cost_to_go_final_posture_fixed;
   o.ankle_torque_fixed = options_.cost_to_go_ankle_torque_fixed;
+  o.active_boxes_held = options_.cost_to_go_active_boxes_held;
+  o.stage_gradient = options_.cost_to_go_stage_gradient;
+  o.q_min = options_.state_bounds.q_min;
+  o.q_max = options_.state_bounds.q_max;
   const auto start = std::chrono::steady_clock::now();
   auto cost_to_go = std::make_unique<CostToGo>();
   std::string why;
@@ -311,6 +315,9 @@ void RhcController::WriteSummaryFields(JsonWriter* json) const {
     json->Key("rhc_cost_to_go_final_posture_fixed")
         .Value(options_.cost_to_go_final_posture_fixed);
     json->Key("rhc_cost_to_go_ankle_torque_fixed").Value(options_.cost_to_go_ankle_torque_fixed);
+    json->Key("rhc_cost_to_go_active_boxes_held").Value(options_.cost_to_go_active_boxes_held);
+    json->Key("rhc_cost_to_go_held_rows").Value(cost_to_go_->held_rows());
+    json->Key("rhc_cost_to_go_stage_gradient").Value(options_.cost_to_go_stage_gradient);
     json->Key("rhc_cost_to_go_seconds").Value(cost_to_go_seconds_);
     json->Key("rhc_cost_to_go_strides").Value(cost_to_go_->strides());
     json->Key("rhc_cost_to_go_floored_eigenvalues").Value(cost_to_go_->floored_eigenvalues());

@@ -112,6 +112,12 @@ DEFINE_bool(rhc_cost_to_go_final_posture_fixed, true,
 DEFINE_bool(rhc_cost_to_go_ankle_torque_fixed, true,
             "with --rhc_setting=cost_to_go: the cost-to-go with the ankle's torque at the "
             "gait's (Table 2's u1 = 0; false: free in the expansion)");
+DEFINE_bool(rhc_cost_to_go_active_boxes_held, true,
+            "with --rhc_setting=cost_to_go: the joints the gait holds on Table 2's q box "
+            "held there in the expansion (false: free)");
+DEFINE_bool(rhc_cost_to_go_stage_gradient, true,
+            "with --rhc_setting=cost_to_go: J1's first-order terms in the cost-to-go's "
+            "recursion (false: dropped, the gait a stationary point of its Lagrangian)");
 DEFINE_bool(rhc_cost_to_go_discounted, true,
             "with --rhc_setting=cost_to_go: the cost-to-go's recursion and endpoint "
             "discounted by eps (false: undiscounted, a diagnostic)");
@@ -340,6 +346,8 @@ std::unique_ptr<Controller> MakeController(const std::string& name, const Gait& 
       options.cost_to_go_linear_term = FLAGS_rhc_cost_to_go_linear_term;
       options.cost_to_go_final_posture_fixed = FLAGS_rhc_cost_to_go_final_posture_fixed;
       options.cost_to_go_ankle_torque_fixed = FLAGS_rhc_cost_to_go_ankle_torque_fixed;
+      options.cost_to_go_active_boxes_held = FLAGS_rhc_cost_to_go_active_boxes_held;
+      options.cost_to_go_stage_gradient = FLAGS_rhc_cost_to_go_stage_gradient;
     } else if (FLAGS_rhc_setting != "working") {
       tools::FlagError("rhc_setting", "unknown setting '" + FLAGS_rhc_setting +
                                           "' (valid: working, paper, cost_to_go)");

@@ -40,12 +40,14 @@
 // runs backward stride after stride from V = 0 until P_0 and g_0 repeat to
 // `tolerance` (relative, max norm).
 //
-// With final_posture_fixed, the stride's last step must end at q(T) = qf (eq.
-// 20, the constraint the gait is optimal under; J1 alone would choose another
-// step): with C = [I 0], C B invertible (B's q rows are h^2/2 M^-1), the last
-// step's torque is determined, du = -(C B)^-1 C (A dx + d), and the step
-// before the impact is V_K-1(dx) = l(dx, du) + gamma V_K(A dx + B du + d),
-// V_K(dx) = V_0(S dx + e) on dq = 0.  The last node keeps V_0(S dx + e)
+// The gait is optimal under constraints, not for J1 alone (which would choose
+// another step), and the expansion can keep the ones the gait holds with
+// equality: eq. 20 (the stride ends at q(T) = qf), Table 2's u1 = 0, and the
+// q box where the gait is on it.  A step that must end with rows C of q at
+// the gait's, C (A dx + B du + d) = 0, takes du = -K dx - k from the null
+// space of G = C B (B's q rows are h^2/2 M^-1: G has full row rank for up to
+// as many rows as free torques), and V_k is that affine policy's
+// l(dx, du) + gamma V_k+1(A dx + B du + d), exactly.  The last node keeps V_0(S dx + e)
 // unconstrained (the endpoint past the gait's end: the constraint is then
 // behind the robot).  Each P_k is symmetrized; its
 // eigenvalues below `eigenvalue_floor` times its largest are raised to that
@@ -60,6 +62,7 @@
 #include <vector>
 
 #include "Eigen/Core"
+#include "biped/bounds.h"
 #include "biped/gait.h"
 #include "biped/model.h"
 #include "biped/option_error.h"
@@ -86,6 +89,19 @@ struct CostToGoOptions {
   // at the gait's in the expansion (the gait's problem), false frees it (the
   // RHC's |u1| <= 50 box, not in the expansion).
   bool ankle_torque_fixed = true;
+  // The joints the gait holds at a bound of Table 2's q box (eq. 22: the
+  // stance knee straight at q2 = 0 for the stride's second half) are held
+  // there in the expansion too, at every step whose next node has them
+  // within active_tolerance_rad of the bound (false: free).
+  bool active_boxes_held = true;
+  Vec5<double> q_min = StateBounds().q_min;
+  Vec5<double> q_max = StateBounds().q_max;
+  double active_tolerance_rad = 1e-6;
+  // The running cost's first-order terms in the recursion: true, J1's; false,
+  // dropped (the gait a stationary point of its problem's Lagrangian, whose
+  // gradient vanishes at the optimum: the multipliers of the constraints the
+  // gait file does not carry balance J1's gradient); the defects d stay.
+  bool stage_gradient = true;
   double tolerance = 1e-10;
   int max_strides = 1000;
   double eigenvalue_floor = 1e-12;
@@ -131,6 +147,8 @@ class CostToGo {
   const Mat10& saltation() const { return saltation_; }
   const Vec10& impact_defect() const { return impact_defect_; }
   int strides() const { return strides_; }
+  // Rows held at an active box, summed over the steps but the last.
+  int held_rows() const { return held_rows_; }
   double last_change() const { return last_change_; }
   // Eigenvalues raised to the floor, over all nodes, and the smallest ratio
   // lambda_min / lambda_max of any P_k before the floor.
@@ -147,6 +165,7 @@ class CostToGo {
   Vec10 impact_defect_ = Vec10::Zero();
   Mat10 monodromy_ = Mat10::Zero();
   int strides_ = 0;
+  int held_rows_ = 0;
   double last_change_ = 0.0;
   int floored_ = 0;
   double min_ratio_ = 0.0;

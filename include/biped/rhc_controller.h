@@ -67,6 +67,11 @@ struct RhcOptions {
   // The cost-to-go with the ankle's torque at the gait's (Table 2's u1 = 0)
   // or free (CostToGoOptions::ankle_torque_fixed).
   bool cost_to_go_ankle_torque_fixed = true;
+  // The gait's active q boxes held in the expansion (CostToGoOptions::
+  // active_boxes_held).
+  bool cost_to_go_active_boxes_held = true;
+  // J1's first-order terms in the recursion (CostToGoOptions::stage_gradient).
+  bool cost_to_go_stage_gradient = true;
 
   // The Lagrangian of eq. 16, as in the gait optimization (Table 2).
   double wu = 1e-4, wv = 1e2, wr = 1e-6;
