@@ -11,6 +11,7 @@
 #include "biped/cost_to_go.h"
 #include "biped/gait.h"
 #include "biped/model.h"
+#include "biped/rhc_controller.h"
 #include "ceres/cost_function.h"
 #include "gtest/gtest.h"
 #include "residuals/cost_to_go_endpoint.h"
@@ -296,6 +297,31 @@ TEST(CostToGoFunctorsTest, EndpointIsTheDiscountedExpansion) {
     const double value = 0.5 * r.squaredNorm() - gamma * (n.g.dot(dx) + 0.5 * dx.dot(n.P * dx));
     if (trial == 0) constant = value;
     EXPECT_NEAR(value, constant, 1e-9 * std::max(1.0, std::abs(constant)));
+  }
+}
+
+// The RHC with the cost-to-go endpoint is the Bellman step: at the gait's
+// state of a node (the expansion of the next node then the endpoint's, t' + Tc
+// on the grid), once the dynamics' multipliers have settled, its torque is the
+// LQ policy's.  At x = xo the RHC problem is the LQ one exactly (the step, the
+// torque and friction terms are linear or quadratic in u), where no box is
+// active: the ankle's torque free in the expansion (the RHC's |u1| <= 50 box
+// inactive) and nodes before the stance knee reaches its bound.
+TEST(CostToGoControllerTest, RhcStepIsTheLqPolicy) {
+  RhcOptions options = RhcOptions::CostToGoSetting();
+  options.cost_to_go_ankle_torque_fixed = false;
+  for (const int node : {5, 20, 40}) {
+    RhcController rhc(Model(), ExperimentGait(), options);
+    const CostToGoNode& n = rhc.cost_to_go()->nodes()[node - 1];
+    ControllerInput in;
+    in.q = n.x.head<5>();
+    in.qd = n.x.tail<5>();
+    Vec5<double> u;
+    for (int step = 0; step < 50; ++step) u = rhc.Compute(in);
+    const Vec5<double> lq = n.u_nominal - n.k;
+    EXPECT_LT((u - lq).cwiseAbs().maxCoeff(), 1e-6) << "node " << node << ": " << u.transpose()
+                                                     << " vs " << lq.transpose();
+    EXPECT_GT((lq - n.u_nominal).cwiseAbs().maxCoeff(), 1.0);  // not the nominal torque
   }
 }
 

@@ -118,6 +118,9 @@ DEFINE_bool(rhc_cost_to_go_active_boxes_held, true,
 DEFINE_bool(rhc_cost_to_go_stage_gradient, true,
             "with --rhc_setting=cost_to_go: J1's first-order terms in the cost-to-go's "
             "recursion (false: dropped, the gait a stationary point of its Lagrangian)");
+DEFINE_bool(rhc_cost_to_go_gait_torque_box, false,
+            "with --rhc_setting=cost_to_go: the RHC's torque box the gait's (Table 2: u1 = 0, "
+            "no ankle torque) instead of the controller's |u1| <= 50");
 DEFINE_bool(rhc_cost_to_go_discounted, true,
             "with --rhc_setting=cost_to_go: the cost-to-go's recursion and endpoint "
             "discounted by eps (false: undiscounted, a diagnostic)");
@@ -348,6 +351,7 @@ std::unique_ptr<Controller> MakeController(const std::string& name, const Gait& 
       options.cost_to_go_ankle_torque_fixed = FLAGS_rhc_cost_to_go_ankle_torque_fixed;
       options.cost_to_go_active_boxes_held = FLAGS_rhc_cost_to_go_active_boxes_held;
       options.cost_to_go_stage_gradient = FLAGS_rhc_cost_to_go_stage_gradient;
+      if (FLAGS_rhc_cost_to_go_gait_torque_box) options.torque_bounds = TorqueBounds::Gait();
     } else if (FLAGS_rhc_setting != "working") {
       tools::FlagError("rhc_setting", "unknown setting '" + FLAGS_rhc_setting +
                                           "' (valid: working, paper, cost_to_go)");

@@ -75,6 +75,9 @@ CONTROLLERS = {
                            "the working Sf with the paper's Tc", experiments=True),
     "rhc-paper": Controller({"controller": "rhc", "rhc_setting": "paper"},
                             "the paper's literal Tc and Sf", experiments=True),
+    "rhc-ctg": Controller({"controller": "rhc", "rhc_setting": "cost_to_go"},
+                          "the paper's Tc, the gait's cost-to-go as the endpoint",
+                          experiments=True),
     # A 1 kHz servo: the PD study's best time-indexed reading (the same
     # limits as a continuous law, whose time series would not hold its
     # torque between rows; README, "The PD study").
