@@ -12,7 +12,9 @@
 #include "biped/io.h"
 #include "ceres/cost_function.h"
 #include "glog/logging.h"
-#include "residuals/cost_to_go_endpoint.h"
+#include "residuals/rhc_impact_map.h"
+#include "residuals/rhc_stage_cost.h"
+#include "residuals/rhc_step_model.h"
 
 namespace biped {
 namespace {

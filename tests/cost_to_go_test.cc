@@ -15,6 +15,9 @@
 #include "ceres/cost_function.h"
 #include "gtest/gtest.h"
 #include "residuals/cost_to_go_endpoint.h"
+#include "residuals/rhc_impact_map.h"
+#include "residuals/rhc_stage_cost.h"
+#include "residuals/rhc_step_model.h"
 #include "residuals/rhc_interval_residual.h"
 
 namespace biped {
