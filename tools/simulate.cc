@@ -356,6 +356,17 @@ std::unique_ptr<Controller> MakeController(const std::string& name, const Gait& 
       tools::FlagError("rhc_setting", "unknown setting '" + FLAGS_rhc_setting +
                                           "' (valid: working, paper, cost_to_go)");
     }
+    if (FLAGS_rhc_setting != "cost_to_go") {
+      for (const char* flag :
+           {"rhc_cost_to_go_linear_term", "rhc_cost_to_go_final_posture_fixed",
+            "rhc_cost_to_go_ankle_torque_fixed", "rhc_cost_to_go_active_boxes_held",
+            "rhc_cost_to_go_stage_gradient", "rhc_cost_to_go_gait_torque_box",
+            "rhc_cost_to_go_discounted"}) {
+        if (!gflags::GetCommandLineFlagInfoOrDie(flag).is_default) {
+          tools::FlagError(flag, "needs --rhc_setting=cost_to_go");
+        }
+      }
+    }
     if (!gflags::GetCommandLineFlagInfoOrDie("rhc_horizon_s").is_default) {
       options.horizon_s = FLAGS_rhc_horizon_s;
     }
