@@ -101,7 +101,29 @@ DEFINE_string(pd_past_end, biped::PdPastEndName(biped::PdOptions().past_end),
 DEFINE_string(rhc_setting, "working",
               "the RHC's horizon and endpoint weights: working (Tc = 30 ms, Sf of §4 times "
               "1e4, the ankle's pair times its torque authority 50/500) | paper (Tc = 10 ms "
-              "and Sf of §4 as printed, which falls; see README)");
+              "and Sf of §4 as printed, which falls; see README) | cost_to_go (Tc = 10 ms, the "
+              "endpoint the gait's own cost-to-go of J1, no Sf)");
+DEFINE_bool(rhc_cost_to_go_linear_term, true,
+            "with --rhc_setting=cost_to_go: the cost-to-go's linear term g in the endpoint "
+            "(false: g = 0, the gait the endpoint's minimizer)");
+DEFINE_bool(rhc_cost_to_go_final_posture_fixed, true,
+            "with --rhc_setting=cost_to_go: the cost-to-go of J1 with the stride ending at "
+            "the gait's qf (eq. 20, the gait's problem; false: of J1 alone)");
+DEFINE_bool(rhc_cost_to_go_ankle_torque_fixed, true,
+            "with --rhc_setting=cost_to_go: the cost-to-go with the ankle's torque at the "
+            "gait's (Table 2's u1 = 0; false: free in the expansion)");
+DEFINE_bool(rhc_cost_to_go_active_boxes_held, true,
+            "with --rhc_setting=cost_to_go: the joints the gait holds on Table 2's q box "
+            "held there in the expansion (false: free)");
+DEFINE_bool(rhc_cost_to_go_stage_gradient, true,
+            "with --rhc_setting=cost_to_go: J1's first-order terms in the cost-to-go's "
+            "recursion (false: dropped, the gait a stationary point of its Lagrangian)");
+DEFINE_bool(rhc_cost_to_go_gait_torque_box, false,
+            "with --rhc_setting=cost_to_go: the RHC's torque box the gait's (Table 2: u1 = 0, "
+            "no ankle torque) instead of the controller's |u1| <= 50");
+DEFINE_bool(rhc_cost_to_go_discounted, true,
+            "with --rhc_setting=cost_to_go: the cost-to-go's recursion and endpoint "
+            "discounted by eps (false: undiscounted, a diagnostic)");
 DEFINE_double(rhc_horizon_s, -1,
               "override the RHC horizon Tc, s (> 0); default: the --rhc_setting's (working "
               "0.03, §4's 0.01)");
@@ -321,9 +343,29 @@ std::unique_ptr<Controller> MakeController(const std::string& name, const Gait& 
     RhcOptions options;
     if (FLAGS_rhc_setting == "paper") {
       options = RhcOptions::PaperLiteral();
+    } else if (FLAGS_rhc_setting == "cost_to_go") {
+      options = RhcOptions::CostToGoSetting();
+      options.cost_to_go_discounted = FLAGS_rhc_cost_to_go_discounted;
+      options.cost_to_go_linear_term = FLAGS_rhc_cost_to_go_linear_term;
+      options.cost_to_go_final_posture_fixed = FLAGS_rhc_cost_to_go_final_posture_fixed;
+      options.cost_to_go_ankle_torque_fixed = FLAGS_rhc_cost_to_go_ankle_torque_fixed;
+      options.cost_to_go_active_boxes_held = FLAGS_rhc_cost_to_go_active_boxes_held;
+      options.cost_to_go_stage_gradient = FLAGS_rhc_cost_to_go_stage_gradient;
+      if (FLAGS_rhc_cost_to_go_gait_torque_box) options.torque_bounds = TorqueBounds::Gait();
     } else if (FLAGS_rhc_setting != "working") {
-      tools::FlagError("rhc_setting",
-                       "unknown setting '" + FLAGS_rhc_setting + "' (valid: working, paper)");
+      tools::FlagError("rhc_setting", "unknown setting '" + FLAGS_rhc_setting +
+                                          "' (valid: working, paper, cost_to_go)");
+    }
+    if (FLAGS_rhc_setting != "cost_to_go") {
+      for (const char* flag :
+           {"rhc_cost_to_go_linear_term", "rhc_cost_to_go_final_posture_fixed",
+            "rhc_cost_to_go_ankle_torque_fixed", "rhc_cost_to_go_active_boxes_held",
+            "rhc_cost_to_go_stage_gradient", "rhc_cost_to_go_gait_torque_box",
+            "rhc_cost_to_go_discounted"}) {
+        if (!gflags::GetCommandLineFlagInfoOrDie(flag).is_default) {
+          tools::FlagError(flag, "needs --rhc_setting=cost_to_go");
+        }
+      }
     }
     if (!gflags::GetCommandLineFlagInfoOrDie("rhc_horizon_s").is_default) {
       options.horizon_s = FLAGS_rhc_horizon_s;
