@@ -49,6 +49,14 @@ class Penalty {
     sqrt_rho_ = std::sqrt(rho);
   }
 
+  // Replaces the multipliers (a warm start from another solve's), one per row;
+  // an inequality row's must be >= 0.
+  void SetMultipliers(const std::vector<double>& lambda) {
+    CHECK_EQ(static_cast<int>(lambda.size()), num_rows());
+    for (const double l : lambda) CHECK(!IsInequalityRow() || l >= 0.0) << "lambda " << l;
+    lambda_ = lambda;
+  }
+
   // The method of multipliers' update at the constraint's rows c.
   void UpdateMultipliers(const double* c) {
     for (int r = 0; r < num_rows(); ++r) {

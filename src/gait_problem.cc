@@ -401,6 +401,26 @@ void GaitProblem::SetRho(const std::array<double, kNumFamilies>& rho) {
   }
 }
 
+GaitPenaltyState GaitProblem::PenaltyState() const {
+  GaitPenaltyState state;
+  state.num_intervals = options_.num_intervals;
+  state.rho = rho_;
+  for (const Penalty& penalty : blocks_->penalties) state.multipliers.push_back(penalty.lambda());
+  return state;
+}
+
+void GaitProblem::SetPenaltyState(const GaitPenaltyState& state) {
+  CHECK_EQ(state.num_intervals, options_.num_intervals) << "a state of another grid";
+  CHECK_EQ(state.multipliers.size(), blocks_->penalties.size())
+      << "a state of other constraint blocks";
+  for (size_t k = 0; k < state.multipliers.size(); ++k) {
+    blocks_->penalties[k].SetMultipliers(state.multipliers[k]);
+  }
+  for (const double rho : state.rho) CHECK(rho > 0.0 && std::isfinite(rho)) << "rho " << rho;
+  SetRho(state.rho);
+  warm_penalties_ = true;
+}
+
 ceres::Solver::Options GaitProblem::SolverOptions() const {
   ceres::Solver::Options o;
   o.minimizer_type = ceres::TRUST_REGION;
@@ -467,11 +487,14 @@ GaitSolveResult GaitProblem::Solve(const std::function<void(const StageReport&)>
   const auto start = std::chrono::steady_clock::now();
   GaitSolveResult result;
   ConstraintViolations before = Violations();
+  const bool warm = warm_penalties_;
+  warm_penalties_ = false;
   for (int stage = 0; stage < options_.max_stages; ++stage) {
     // The first stage shapes the trajectory at the guessed T; freed at once,
     // T runs to its lower bound for some speeds (measured: vd >= 0.7).
-    if (stage == 0) problem_->SetParameterBlockConstant(&duration_);
-    if (stage == 1) problem_->SetParameterBlockVariable(&duration_);
+    // A warm start (SetPenaltyState) frees T at once.
+    if (stage == 0 && !warm) problem_->SetParameterBlockConstant(&duration_);
+    if (stage == 1 && !warm) problem_->SetParameterBlockVariable(&duration_);
     // Fresh options (and ordering) each stage: Ceres edits the ordering it is
     // given, dropping the blocks that are constant in that solve.
     ceres::Solver::Options solver_options = SolverOptions();

@@ -68,6 +68,49 @@ TEST(GaitProblemTest, StartsFromAnotherGridsGait) {
   ExpectSolvedToTolerances(finer, finer.Solve());
 }
 
+// A solve restarted from its own solution and continuation state (weights
+// and multipliers) is already at the end: it stays at that J1 and takes far
+// fewer iterations than the cold solve; restarted from the solution alone
+// (soft weights, zero multipliers), the continuation walks away first.
+TEST(GaitProblemTest, RestartsFromItsOwnPenaltyStateWhereItEnded) {
+  const BipedModel model;
+  GaitProblemOptions o;
+  o.num_intervals = 10;
+  GaitProblem cold(model, o);
+  const GaitSolveResult cold_result = cold.Solve();
+  ASSERT_TRUE(cold_result.converged);
+  const GaitPenaltyState state = cold.PenaltyState();
+  EXPECT_EQ(state.num_intervals, 10);
+  EXPECT_GT(state.rho[kDynamics], o.initial_rho[kDynamics]);  // the continuation raised it
+
+  GaitProblem warm(model, o);
+  warm.SetVariables(cold.Variables());
+  warm.SetPenaltyState(state);
+  const GaitPenaltyState copied = warm.PenaltyState();
+  EXPECT_EQ(copied.rho, state.rho);
+  EXPECT_EQ(copied.multipliers, state.multipliers);
+  const GaitSolveResult warm_result = warm.Solve();
+  ExpectSolvedToTolerances(warm, warm_result);
+  EXPECT_NEAR(warm.CostJ1(), cold.CostJ1(), 1e-9 * cold.CostJ1());
+  EXPECT_LT(warm_result.total_iterations, cold_result.total_iterations / 4);
+
+  GaitProblem alone(model, o);
+  alone.SetVariables(cold.Variables());
+  const GaitSolveResult alone_result = alone.Solve();
+  ASSERT_TRUE(alone_result.converged);
+  EXPECT_GT(alone_result.total_iterations, warm_result.total_iterations);
+}
+
+TEST(GaitProblemTest, PenaltyStateOfAnotherGridIsRejected) {
+  const BipedModel model;
+  GaitProblemOptions o;
+  o.num_intervals = 10;
+  GaitProblem ten(model, o);
+  o.num_intervals = 12;
+  GaitProblem twelve(model, o);
+  EXPECT_DEATH(twelve.SetPenaltyState(ten.PenaltyState()), "another grid");
+}
+
 TEST(GaitProblemTest, ConvergesFromPerturbedGuessesToTheSameCost) {
   const BipedModel model;
   std::vector<double> costs;

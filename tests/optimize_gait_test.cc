@@ -3,9 +3,11 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <ostream>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "biped/gait.h"
 #include "biped/model.h"
@@ -122,6 +124,57 @@ TEST(OptimizeGaitTest, WarmStartFromANeighbourReachesTheColdStartsJ1) {
   std::string error;
   ASSERT_TRUE(ReadGaitFile(init, &start, &error)) << error;
   EXPECT_GT(cost[1], 1.1 * start.cost);  // it moved off the feasible start
+}
+
+// The number after `key` in a tool's output.
+double NumberAfter(const std::string& text, const std::string& key) {
+  const size_t at = text.find(key);
+  EXPECT_NE(at, std::string::npos) << key << " in " << text;
+  return at == std::string::npos ? std::nan("") : std::stod(text.substr(at + key.size()));
+}
+
+// bench_gait lives in tools/bench/: RunTool names its capture files after
+// the tool's path, so that folder must exist under the temporary one too.
+testing::ToolResult RunBenchGait(const std::string& args) {
+  std::filesystem::create_directories(::testing::TempDir() + "/bench");
+  return RunTool("bench/bench_gait", args);
+}
+
+// bench_gait states its problem by optimize_gait's flags: from the same
+// flagfile both solve the same problem to the same J1.
+TEST(OptimizeGaitTest, BenchGaitSolvesTheFlagfilesProblem) {
+  const std::string flags = "--flagfile=" + std::string(BIPED_SOURCE_DIR) +
+                            "/data/experiment_gait.flags --N=10";
+  const auto optimized = RunTool("optimize_gait", flags);
+  ASSERT_EQ(optimized.exit_code, 0) << optimized.out << optimized.err;
+  const auto bench = RunBenchGait(flags + " --repetitions=1");
+  ASSERT_EQ(bench.exit_code, 0) << bench.out << bench.err;
+  EXPECT_NE(bench.out.find("N = 10,"), std::string::npos) << bench.out;
+  const double j1 = NumberAfter(optimized.out, "\nJ1 = ");
+  EXPECT_NEAR(NumberAfter(bench.out, "  J1 "), j1, 1e-9 * j1);
+  // A warm start from a neighbouring speed reports its J1 against the cold
+  // start's.
+  const auto warm = RunBenchGait(
+                            flags + " --vd=0.55 --warm_start_from_vd=0.5 --repetitions=1");
+  ASSERT_EQ(warm.exit_code, 0) << warm.out << warm.err;
+  EXPECT_NE(warm.out.find("warm (gait, weights, multipliers) start"), std::string::npos)
+      << warm.out;
+  EXPECT_NE(warm.out.find("|J1 - J1_cold| / J1_cold"), std::string::npos) << warm.out;
+}
+
+TEST(OptimizeGaitTest, BenchGaitRejectsABadFlagInOneLine) {
+  for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
+           {"--warm_start_from_vd=-1", "bench_gait: --warm_start_from_vd: must be 0 or"},
+           {"--warm_start_from_vd=0.5", "bench_gait: --warm_start_from_vd: must be 0 or"},
+           {"--warm_start_from_vd=nan", "bench_gait: --warm_start_from_vd: must be 0 or"},
+           {"--N=7", "bench_gait: --N: must be even"},
+           {"--repetitions=0", "bench_gait: --repetitions: must be >= 1"}}) {
+    const auto r = RunBenchGait(args);
+    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
+    EXPECT_EQ(r.err.rfind(message, 0), 0u) << args << ": " << r.err;
+    EXPECT_EQ(testing::CountLines(r.err), 1) << args << ": " << r.err;
+    EXPECT_TRUE(r.out.empty()) << args << ": " << r.out;
+  }
 }
 
 TEST(OptimizeGaitTest, CommittedGaitsReproduceFromTheirFlagfiles) {

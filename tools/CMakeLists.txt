@@ -12,6 +12,11 @@ endfunction()
 
 biped_add_tool(inspect_model)
 biped_add_tool(optimize_gait)
+# The gait problem's flags, for the tools that state it (optimize_gait, bench_gait).
+add_library(biped_gait_flags STATIC gait_flags.cc)
+target_link_libraries(biped_gait_flags PUBLIC biped_tool_common)
+target_compile_options(biped_gait_flags PRIVATE ${BIPED_WARNINGS})
+target_link_libraries(optimize_gait PRIVATE biped_gait_flags)
 biped_add_tool(simulate)
 
 add_subdirectory(bench)

@@ -176,6 +176,17 @@ struct GaitSolveResult {
   double wall_time_s = 0.0;
 };
 
+// The continuation's state at the end of a solve: the penalty weight of every
+// family and the multipliers of every constraint block (in the
+// transcription's order).  A warm start from a neighbouring solution's state
+// (GaitProblem::SetPenaltyState) begins where that solve ended, instead of
+// with soft weights and zero multipliers that walk away from the start.
+struct GaitPenaltyState {
+  int num_intervals = 0;
+  std::array<double, kNumFamilies> rho = {};
+  std::vector<std::vector<double>> multipliers;  // one list per constraint block
+};
+
 struct GaitVariable;  // src/gait_transcription.h
 
 class GaitProblem {
@@ -202,6 +213,16 @@ class GaitProblem {
   // Adds uniform noise to the current guess, projected into the bounds.  The
   // perturbation must be valid (CHECK).
   void PerturbGuess(const GuessPerturbation& perturbation);
+
+  // The penalty weights and multipliers now (after Solve(): where the
+  // continuation ended).
+  GaitPenaltyState PenaltyState() const;
+  // Starts the next Solve() from this state: its weights and multipliers, and
+  // T free from the first stage (the guess is a solution's neighbour, not the
+  // plain interpolation).  The state must come from a problem with the same
+  // constraint blocks (the same options but vd, say): the same N, block count
+  // and row counts (CHECK).
+  void SetPenaltyState(const GaitPenaltyState& state);
 
   GaitSolveResult Solve(const std::function<void(const StageReport&)>& on_stage = {});
 
@@ -245,6 +266,7 @@ class GaitProblem {
   std::vector<std::array<double, kNumJoints>> u_;  // N nodes
   double duration_ = 1.0;
   std::array<double, kNumFamilies> rho_ = {};
+  bool warm_penalties_ = false;  // SetPenaltyState() before the next Solve()
   std::unique_ptr<Blocks> blocks_;
   std::unique_ptr<ceres::Manifold> torque_manifold_;
   std::unique_ptr<ceres::Problem> problem_;

@@ -2,6 +2,7 @@
 # (one cold optimization is far longer than Google Benchmark's loop wants);
 # the others are Google Benchmark binaries.
 biped_add_tool(bench_gait)
+target_link_libraries(bench_gait PRIVATE biped_gait_flags)
 if(TARGET biped_ipopt)
   biped_add_tool(bench_ipopt)
   target_link_libraries(bench_ipopt PRIVATE biped_ipopt)

@@ -1,58 +1,93 @@
-// bench_gait: cold-start time of the paper's gait optimization (Table 2,
-// N = 50), repeated, with Ceres' own breakdown of where the time goes.
+// bench_gait: time of the gait optimization, repeated, with Ceres' own
+// breakdown of where the time goes.  The problem is the one optimize_gait's
+// flags state (Table 2 by default, N = 50):
 //
-//   build/tools/bench_gait --repetitions=7
-//   build/tools/bench_gait --linear_solver=dense_schur
+//   build/tools/bench/bench_gait --repetitions=7
+//   build/tools/bench/bench_gait --flagfile=data/experiment_gait.flags --repetitions=7
+//   build/tools/bench/bench_gait --flagfile=data/experiment_gait.flags --vd=0.6 --warm_start_from_vd=0.5
 //
-// Each repetition builds the problem from the plain interpolation and solves
-// it to the tolerances; the table gives medians over the repetitions (the
-// Ceres times summed over the continuation stages of one solve).
+// A cold start builds the problem from the plain interpolation and solves it
+// to the tolerances.  --warm_start_from_vd solves the problem at that speed
+// once (untimed), then times solves at --vd started from its gait (at equal
+// phase, T scaled by the ratio of the speeds, as optimize_gait --init_gait)
+// and, with --warm_penalties, from its penalty weights and multipliers; it
+// prints the cold start's J1 at --vd beside the warm one.  The table gives
+// medians over the repetitions (the Ceres times summed over the continuation
+// stages of one solve).
 #include <algorithm>
 #include <chrono>
-#include <optional>
+#include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "biped/gait_problem.h"
+#include "gait_flags.h"
 #include "gflags/gflags.h"
 #include "tool_common.h"
 
 DEFINE_int32(repetitions, 7, "solves to time (>= 1)");
-DEFINE_int32(N, 50, "number of intervals (even)");
-DEFINE_string(linear_solver, "sparse_schur",
-              "Ceres linear solver: sparse_schur, sparse_normal_cholesky, dense_schur, "
-              "iterative_schur, dense_qr");
-DEFINE_string(sparse_library, "suite_sparse",
-              "sparse backend: suite_sparse, cx_sparse, eigen_sparse");
+DEFINE_double(warm_start_from_vd, 0.0,
+              "if > 0, time warm starts at --vd from the solution at this speed (m/s, in "
+              "(0, 5], not --vd); 0: cold starts");
+DEFINE_bool(warm_penalties, true,
+            "with --warm_start_from_vd: start also from that solution's penalty weights and "
+            "multipliers (false: from its gait alone, soft weights, zero multipliers)");
 
 namespace biped {
 namespace {
 
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// The neighbour's solution a warm start begins from.
+struct WarmStart {
+  Gait gait;
+  GaitPenaltyState state;
+  double vd_mps = 0.0;
+};
+
 int Run() {
   if (FLAGS_repetitions < 1) tools::FlagError("repetitions", "must be >= 1");
-  GaitProblemOptions options;
-  options.num_intervals = FLAGS_N;
-  if (!ceres::StringToLinearSolverType(FLAGS_linear_solver, &options.linear_solver)) {
-    tools::FlagError("linear_solver", "unknown solver '" + FLAGS_linear_solver + "'");
-  }
-  if (!ceres::StringToSparseLinearAlgebraLibraryType(FLAGS_sparse_library,
-                                                     &options.sparse_library)) {
-    tools::FlagError("sparse_library", "unknown library '" + FLAGS_sparse_library + "'");
-  }
-  if (const std::optional<OptionError> error = options.Validate()) {
-    tools::FlagError(error->field == "num_intervals" ? "N" : error->field, error->message);
+  const BipedModel model;
+  const GaitProblemOptions options = tools::GaitOptionsFromFlags(model);
+  std::optional<WarmStart> warm;
+  double cold_j1 = 0.0;
+  if (FLAGS_warm_start_from_vd != 0.0) {
+    GaitProblemOptions neighbour = options;
+    neighbour.vd_mps = FLAGS_warm_start_from_vd;
+    if (neighbour.Validate() || FLAGS_warm_start_from_vd == options.vd_mps) {
+      tools::FlagError("warm_start_from_vd", "must be 0 or a speed in (0, 5] m/s other than "
+                                             "--vd, got " + FormatShort(FLAGS_warm_start_from_vd));
+    }
+    GaitProblem from(model, neighbour);
+    const GaitSolveResult solved = from.Solve();
+    GaitProblem cold(model, options);
+    const GaitSolveResult cold_result = cold.Solve();
+    cold_j1 = cold.CostJ1();
+    std::printf("warm start from vd = %g m/s: its cold solve %s, %d iterations, J1 %.10f; "
+                "cold start at vd = %g m/s: %s, %d iterations, %.4f s, J1 %.10f\n",
+                neighbour.vd_mps, solved.converged ? "converged" : "NOT converged",
+                solved.total_iterations, from.CostJ1(), options.vd_mps,
+                cold_result.converged ? "converged" : "NOT converged",
+                cold_result.total_iterations, cold_result.wall_time_s, cold_j1);
+    if (!solved.converged) return tools::kExitFailure;
+    warm = WarmStart{from.ToGait(), from.PenaltyState(), neighbour.vd_mps};
   }
 
-  const BipedModel model;
   std::vector<double> wall, preprocess, jacobian, residual, linear, iterations, stages, cost;
   bool all_converged = true;
   for (int r = 0; r < FLAGS_repetitions; ++r) {
     const auto start = std::chrono::steady_clock::now();
     GaitProblem problem(model, options);
+    if (warm) {
+      problem.InitializeFromGait(warm->gait, warm->gait.T * warm->vd_mps / options.vd_mps);
+      if (FLAGS_warm_penalties) problem.SetPenaltyState(warm->state);
+    }
     const GaitSolveResult result = problem.Solve();
-    wall.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
-                       .count());
+    wall.push_back(SecondsSince(start));
     all_converged &= result.converged;
     double pre = 0, jac = 0, res = 0, lin = 0;
     for (const StageReport& s : result.stages) {
@@ -70,14 +105,24 @@ int Run() {
     cost.push_back(problem.CostJ1());
   }
   const double total = tools::Median(wall);
-  std::printf("gait optimization, N = %d, %s/%s, %d repetitions, converged: %s\n", FLAGS_N,
-              FLAGS_linear_solver.c_str(), FLAGS_sparse_library.c_str(), FLAGS_repetitions,
-              all_converged ? "all" : "NOT ALL");
+  std::printf("gait optimization, N = %d, vd = %g m/s, %s start, %s/%s, %d repetitions, "
+              "converged: %s\n",
+              options.num_intervals, options.vd_mps,
+              !warm ? "cold" : FLAGS_warm_penalties ? "warm (gait, weights, multipliers)"
+                                                    : "warm (gait alone)",
+              ceres::LinearSolverTypeToString(options.linear_solver),
+              ceres::SparseLinearAlgebraLibraryTypeToString(options.sparse_library),
+              FLAGS_repetitions, all_converged ? "all" : "NOT ALL");
   std::printf("  median wall time        %8.4f s  (min %.4f, max %.4f)\n", total,
               *std::min_element(wall.begin(), wall.end()),
               *std::max_element(wall.begin(), wall.end()));
-  std::printf("  stages, iterations      %4.0f, %4.0f\n", tools::Median(stages), tools::Median(iterations));
+  std::printf("  stages, iterations      %4.0f, %4.0f\n", tools::Median(stages),
+              tools::Median(iterations));
   std::printf("  J1                      %.10f\n", tools::Median(cost));
+  if (warm) {
+    std::printf("  |J1 - J1_cold| / J1_cold %.1e\n",
+                std::abs(tools::Median(cost) - cold_j1) / cold_j1);
+  }
   std::printf("  where the time goes (medians, summed over stages):\n");
   std::printf("    Jacobian evaluation   %8.4f s  (%4.1f %%)\n", tools::Median(jacobian),
               100 * tools::Median(jacobian) / total);
@@ -95,7 +140,9 @@ int Run() {
 }  // namespace biped
 
 int main(int argc, char** argv) {
-  biped::tools::InitTool("time the paper's gait optimization\n  bench_gait --repetitions=7",
-                         &argc, &argv);
+  biped::tools::InitTool(
+      "time the gait optimization (optimize_gait's problem flags)\n"
+      "  bench_gait --flagfile=data/paper_gait.flags --repetitions=7",
+      &argc, &argv);
   return biped::Run();
 }
