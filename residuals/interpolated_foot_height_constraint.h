@@ -31,6 +31,7 @@
 
 #include "biped/model.h"
 #include "glog/logging.h"
+#include "residuals/chain_rule.h"
 #include "residuals/constraint.h"
 #include "residuals/discretization.h"
 
@@ -104,7 +105,12 @@ class InterpolatedFootHeightConstraint : public AtLeast<4> {
       for (int i = 0; i < kNumJoints; ++i) {
         q(i) = h00 * q0[i] + h10 * m0(i) + h01 * q1[i] + h11 * m1(i);
       }
-      const T height = model_->Position(Point::kSwingFoot, q)(1);
+      // The height by the chain rule through the interpolated posture
+      // (chain_rule.h): the model's work over its 5 entries, not over the 21
+      // parameters.
+      const T height = ComposeScalar<kNumJoints>(
+          [this](const auto& posture) { return model_->Position(Point::kSwingFoot, posture)(1); },
+          q);
       T least(0.0);
       if (landing_) {
         const double remaining = 1.0 - (interval_ + s) / num_intervals_;  // (T - t) / T

@@ -39,6 +39,10 @@ constexpr int kMaxThreads = 256;
 // N = 50: wu = 1e-6 converges, 1e-9 and 0 end with violations of ~1e-2).
 constexpr double kMinTorqueWeight = 1e-6;
 
+// Ceres' relative cost change that ends a (tight) stage: a stage need not be
+// solved beyond what the next multiplier update can use.
+constexpr double kStageFunctionTolerance = 1e-12;
+
 bool Finite(double v) { return std::isfinite(v); }
 
 }  // namespace
@@ -150,6 +154,15 @@ std::optional<OptionError> GaitProblemOptions::Validate() const {
     return OptionError{"max_iterations_per_stage",
                        "must be in [1, " + std::to_string(kMaxIterationsPerStage) + "], got " +
                            std::to_string(max_iterations_per_stage)};
+  }
+  if (loose_stages < 0 || loose_stages > kMaxStages) {
+    return OptionError{"loose_stages", "must be in [0, " + std::to_string(kMaxStages) +
+                                           "], got " + std::to_string(loose_stages)};
+  }
+  if (!(loose_function_tolerance >= kStageFunctionTolerance && loose_function_tolerance < 1.0)) {
+    return OptionError{"loose_function_tolerance",
+                       "must be in [" + FormatShort(kStageFunctionTolerance) + ", 1), got " +
+                           FormatShort(loose_function_tolerance)};
   }
   for (const auto& [field, tolerance] :
        {std::pair<const char*, double>{"dynamics_tolerance_nm", dynamics_tolerance_nm},
@@ -437,7 +450,7 @@ ceres::Solver::Options GaitProblem::SolverOptions() const {
   o.max_num_line_search_step_size_iterations = 0;
   // A stage need not be solved beyond what the next multiplier update can
   // use; the callback below ends it as soon as every constraint holds.
-  o.function_tolerance = 1e-12;
+  o.function_tolerance = kStageFunctionTolerance;
   o.gradient_tolerance = 1e-16;
   o.parameter_tolerance = 1e-10;
   o.logging_type = options_.log_iterations ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
@@ -500,6 +513,9 @@ GaitSolveResult GaitProblem::Solve(const std::function<void(const StageReport&)>
     ceres::Solver::Options solver_options = SolverOptions();
     StopWhenFeasible stop_when_feasible(this);
     solver_options.update_state_every_iteration = true;
+    if (stage < options_.loose_stages) {
+      solver_options.function_tolerance = options_.loose_function_tolerance;
+    }
     solver_options.callbacks.push_back(&stop_when_feasible);
     StageReport report;
     report.stage = stage;

@@ -213,6 +213,14 @@ INSTANTIATE_TEST_SUITE_P(
 
         // --- optimize_gait: Table 2's flags and the solver's.
         BadInputCase{"optimize_gait", "--N=1 {outputs}", 2, "--N: must be in [4, 2000]"},
+        BadInputCase{"optimize_gait", "--loose_stages=-1 {outputs}", 2,
+                     "--loose_stages: must be in [0, 1000]"},
+        BadInputCase{"optimize_gait", "--loose_stages=1001 {outputs}", 2,
+                     "--loose_stages: must be in [0, 1000]"},
+        BadInputCase{"optimize_gait", "--loose_function_tolerance=1 {outputs}", 2,
+                     "--loose_function_tolerance: must be in [1e-12, 1)"},
+        BadInputCase{"optimize_gait", "--loose_function_tolerance=nan {outputs}", 2,
+                     "--loose_function_tolerance: must be in"},
         BadInputCase{"optimize_gait", "--N=7 {outputs}", 2, "--N: must be even"},
         BadInputCase{"optimize_gait", "--N=2147483646 {outputs}", 2, "--N: must be in"},
         BadInputCase{"optimize_gait", "--N=100000 {outputs}", 2, "--N: must be in"},

@@ -434,6 +434,57 @@ TEST(FunctorListTest, NamesEveryFunctorOfResiduals) {
   EXPECT_EQ(declared.size(), listed.size());
 }
 
+// DynamicsConstraint's chain-rule evaluation (the gait problem's): against
+// numerical differentiation, pure and penalized, and against the direct
+// autodiff's values and Jacobian (the same up to round-off).
+TEST(FunctorTest, DynamicsByTheChainRuleMatchesTheDirectJacobian) {
+  const BipedModel& model = DynamicsCase::Model();
+  const DynamicsConstraint direct(&model, kN);
+  const DynamicsConstraint chained(&model, kN, DynamicsConstraint::Evaluation::kChainRule);
+  std::unique_ptr<ceres::CostFunction> a(CreateAutoDiff(new DynamicsConstraint(direct)));
+  std::unique_ptr<ceres::CostFunction> b(CreateAutoDiff(new DynamicsConstraint(chained)));
+  Penalty penalty(DynamicsConstraint::kKind, DynamicsConstraint::kNumResiduals, 2.0);
+  RandomPoint r(17);
+  for (int k = 0; k < kPoints; ++k) {
+    Blocks point = DynamicsCase::Point(r);
+    ExpectGradientsMatch(b.get(), point, "DynamicsConstraint (chain rule)");
+    double shift[kNumJoints];
+    for (double& v : shift) v = r.Uniform(-0.1, 0.1);
+    penalty.UpdateMultipliers(shift);
+    std::unique_ptr<ceres::CostFunction> penalized(
+        Penalized<DynamicsConstraint>::Create(chained, &penalty));
+    ExpectGradientsMatch(penalized.get(), point, "Penalized<DynamicsConstraint (chain rule)>");
+
+    std::vector<const double*> params;
+    for (const auto& block : point) params.push_back(block.data());
+    double va[kNumJoints], vb[kNumJoints];
+    std::vector<std::vector<double>> ja, jb;
+    std::vector<double*> pa, pb;
+    for (const auto& block : point) {
+      ja.emplace_back(kNumJoints * block.size());
+      jb.emplace_back(kNumJoints * block.size());
+    }
+    for (size_t i = 0; i < point.size(); ++i) {
+      pa.push_back(ja[i].data());
+      pb.push_back(jb[i].data());
+    }
+    ASSERT_TRUE(a->Evaluate(params.data(), va, pa.data()));
+    ASSERT_TRUE(b->Evaluate(params.data(), vb, pb.data()));
+    double largest = 0.0;
+    for (const auto& column : ja) {
+      for (const double v : column) largest = std::max(largest, std::abs(v));
+    }
+    for (int i = 0; i < kNumJoints; ++i) {
+      EXPECT_NEAR(vb[i], va[i], 1e-12 * (1.0 + std::abs(va[i]))) << "value " << i;
+    }
+    for (size_t i = 0; i < ja.size(); ++i) {
+      for (size_t e = 0; e < ja[i].size(); ++e) {
+        EXPECT_NEAR(jb[i][e], ja[i][e], 1e-12 * largest) << "block " << i << " entry " << e;
+      }
+    }
+  }
+}
+
 // --- Values against their formulas.
 
 TEST(ResidualsTest, DynamicsConstraintIsTheEquationOfMotion) {

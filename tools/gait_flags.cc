@@ -61,6 +61,12 @@ DEFINE_int32(max_iterations, 200, "most Levenberg-Marquardt iterations per stage
 DEFINE_double(initial_rho_scale, 1.0,
               "factor on every family's initial penalty weight (dynamics 3e-4, periodicity "
               "3e-2, joint rates 3e-4, foot height 3, joint limits 3e-2; > 0)");
+DEFINE_int32(loose_stages, 0,
+             "the first stages that end at Ceres' relative cost change "
+             "--loose_function_tolerance (an inexact method of multipliers), in [0, 1000]");
+DEFINE_double(loose_function_tolerance, 1e-6,
+              "relative cost change that ends one of the first --loose_stages stages, in "
+              "[1e-12, 1) (the later stages': 1e-12)");
 DEFINE_double(rho_growth, 10.0, "factor on a penalty weight whose family stalls (> 1)");
 DEFINE_string(linear_solver, "sparse_schur",
               "Ceres linear solver: sparse_schur, sparse_normal_cholesky, dense_schur, "
@@ -97,7 +103,8 @@ const char* FlagOfGaitField(const std::string& field) {
       {"touchdown_speed_mps", "touchdown_speed_mps"},
       {"min_normal_force_n", "min_normal_force_n"},
       {"min_duration_s", "T_min_s"}, {"max_duration_s", "T_max_s"}, {"initial_rho", "initial_rho_scale"},
-      {"rho_growth", "rho_growth"},  {"max_stages", "max_stages"},
+      {"rho_growth", "rho_growth"}, {"loose_stages", "loose_stages"},
+      {"loose_function_tolerance", "loose_function_tolerance"},  {"max_stages", "max_stages"},
       {"max_iterations_per_stage", "max_iterations"}, {"num_threads", "num_threads"},
       {"q_rad", "perturb_q_rad"},    {"u_nm", "perturb_u_nm"},
       {"t_fraction", "perturb_t_fraction"}};
@@ -142,6 +149,8 @@ GaitProblemOptions GaitOptionsFromFlags(const BipedModel& model) {
   o.max_iterations_per_stage = FLAGS_max_iterations;
   for (double& rho : o.initial_rho) rho *= FLAGS_initial_rho_scale;
   o.rho_growth = FLAGS_rho_growth;
+  o.loose_stages = FLAGS_loose_stages;
+  o.loose_function_tolerance = FLAGS_loose_function_tolerance;
   o.num_threads = FLAGS_num_threads;
   if (!ceres::StringToLinearSolverType(FLAGS_linear_solver, &o.linear_solver)) {
     FlagError("linear_solver", "unknown solver '" + FLAGS_linear_solver + "'");

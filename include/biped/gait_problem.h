@@ -91,6 +91,15 @@ struct GaitProblemOptions {
   double stall_ratio = 0.01;
   double max_rho = 1e10;
   int max_stages = 25;
+  // An inexact method of multipliers: the first loose_stages stages end when
+  // Ceres' relative cost change falls below loose_function_tolerance (their
+  // minimizers only shape the trajectory and the multipliers; the later
+  // stages' 1e-12 decides the end point).  Measured at N = 50 with 4 stages:
+  // 361 -> 307 iterations (paper), 369 -> 316 (experiments), J1 the same to
+  // 1e-11, the gait's nodes moved by up to 1e-5 within the tolerances (README,
+  // "Speed").  Off by default: the committed gaits are the tight stages'.
+  int loose_stages = 0;
+  double loose_function_tolerance = 1e-6;
   double dynamics_tolerance_nm = 1e-6;    // ||M qdd + h - u||_inf
   double periodicity_tolerance = 1e-8;    // eq. 20-21, rad and rad/s
   double inequality_tolerance = 1e-8;     // qd box, foot height, q box
