@@ -157,7 +157,7 @@ TEST(OptimizeGaitTest, BenchGaitSolvesTheFlagfilesProblem) {
   const auto warm = RunBenchGait(
                             flags + " --vd=0.55 --warm_start_from_vd=0.5 --repetitions=1");
   ASSERT_EQ(warm.exit_code, 0) << warm.out << warm.err;
-  EXPECT_NE(warm.out.find("warm (gait, weights, multipliers) start"), std::string::npos)
+  EXPECT_NE(warm.out.find("warm (gait alone) start"), std::string::npos)
       << warm.out;
   EXPECT_NE(warm.out.find("|J1 - J1_cold| / J1_cold"), std::string::npos) << warm.out;
 }
@@ -168,7 +168,8 @@ TEST(OptimizeGaitTest, BenchGaitRejectsABadFlagInOneLine) {
            {"--warm_start_from_vd=0.5", "bench_gait: --warm_start_from_vd: must be 0 or"},
            {"--warm_start_from_vd=nan", "bench_gait: --warm_start_from_vd: must be 0 or"},
            {"--N=7", "bench_gait: --N: must be even"},
-           {"--repetitions=0", "bench_gait: --repetitions: must be >= 1"}}) {
+           {"--repetitions=0", "bench_gait: --repetitions: must be >= 1"},
+           {"--warm_penalties=some", "bench_gait: --warm_penalties: must be none, multipliers"}}) {
     const auto r = RunBenchGait(args);
     EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
     EXPECT_EQ(r.err.rfind(message, 0), 0u) << args << ": " << r.err;

@@ -10,7 +10,7 @@
 // to the tolerances.  --warm_start_from_vd solves the problem at that speed
 // once (untimed), then times solves at --vd started from its gait (at equal
 // phase, T scaled by the ratio of the speeds, as optimize_gait --init_gait)
-// and, with --warm_penalties, from its penalty weights and multipliers; it
+// and, by --warm_penalties, from its multipliers (and weights); it
 // prints the cold start's J1 at --vd beside the warm one.  The table gives
 // medians over the repetitions (the Ceres times summed over the continuation
 // stages of one solve).
@@ -31,9 +31,11 @@ DEFINE_int32(repetitions, 7, "solves to time (>= 1)");
 DEFINE_double(warm_start_from_vd, 0.0,
               "if > 0, time warm starts at --vd from the solution at this speed (m/s, in "
               "(0, 5], not --vd); 0: cold starts");
-DEFINE_bool(warm_penalties, true,
-            "with --warm_start_from_vd: start also from that solution's penalty weights and "
-            "multipliers (false: from its gait alone, soft weights, zero multipliers)");
+DEFINE_string(warm_penalties, "none",
+              "with --warm_start_from_vd, what else the warm start takes from that solution: "
+              "'none' (its gait alone: soft weights, zero multipliers), 'multipliers' (its "
+              "multipliers, the initial weights), 'all' (its multipliers and its final "
+              "weights)");
 
 namespace biped {
 namespace {
@@ -55,6 +57,11 @@ int Run() {
   const GaitProblemOptions options = tools::GaitOptionsFromFlags(model);
   std::optional<WarmStart> warm;
   double cold_j1 = 0.0;
+  if (FLAGS_warm_penalties != "none" && FLAGS_warm_penalties != "multipliers" &&
+      FLAGS_warm_penalties != "all") {
+    tools::FlagError("warm_penalties", "must be none, multipliers or all, got '" +
+                                           FLAGS_warm_penalties + "'");
+  }
   if (FLAGS_warm_start_from_vd != 0.0) {
     GaitProblemOptions neighbour = options;
     neighbour.vd_mps = FLAGS_warm_start_from_vd;
@@ -84,7 +91,11 @@ int Run() {
     GaitProblem problem(model, options);
     if (warm) {
       problem.InitializeFromGait(warm->gait, warm->gait.T * warm->vd_mps / options.vd_mps);
-      if (FLAGS_warm_penalties) problem.SetPenaltyState(warm->state);
+      if (FLAGS_warm_penalties != "none") {
+        GaitPenaltyState state = warm->state;
+        if (FLAGS_warm_penalties == "multipliers") state.rho = options.initial_rho;
+        problem.SetPenaltyState(state);
+      }
     }
     const GaitSolveResult result = problem.Solve();
     wall.push_back(SecondsSince(start));
@@ -108,8 +119,10 @@ int Run() {
   std::printf("gait optimization, N = %d, vd = %g m/s, %s start, %s/%s, %d repetitions, "
               "converged: %s\n",
               options.num_intervals, options.vd_mps,
-              !warm ? "cold" : FLAGS_warm_penalties ? "warm (gait, weights, multipliers)"
-                                                    : "warm (gait alone)",
+              !warm                                  ? "cold"
+              : FLAGS_warm_penalties == "all"        ? "warm (gait, multipliers, weights)"
+              : FLAGS_warm_penalties == "multipliers" ? "warm (gait, multipliers)"
+                                                     : "warm (gait alone)",
               ceres::LinearSolverTypeToString(options.linear_solver),
               ceres::SparseLinearAlgebraLibraryTypeToString(options.sparse_library),
               FLAGS_repetitions, all_converged ? "all" : "NOT ALL");
