@@ -77,7 +77,10 @@ void MakeJointLimits(const GaitProblemOptions& o, GaitTranscription* t) {
 // eq. 18 at j = 0..N-1 on the stencil q(j-1), q(j), q(j+1).
 void MakeDynamics(const BipedModel& model, const GaitProblemOptions& o, GaitTranscription* t) {
   const int n = o.num_intervals;
-  const DynamicsConstraint dynamics(&model, n, DynamicsConstraint::Evaluation::kChainRule);
+  const DynamicsConstraint dynamics(&model, n,
+                                    o.dynamics_by_chain_rule
+                                        ? DynamicsConstraint::Evaluation::kChainRule
+                                        : DynamicsConstraint::Evaluation::kDirect);
   for (int j = 0; j < n; ++j) {
     ConstraintBlock block =
         MakeBlock(kDynamics, j, dynamics, {QVar(j - 1), QVar(j), QVar(j + 1), UVar(j), TVar()});

@@ -213,6 +213,8 @@ INSTANTIATE_TEST_SUITE_P(
 
         // --- optimize_gait: Table 2's flags and the solver's.
         BadInputCase{"optimize_gait", "--N=1 {outputs}", 2, "--N: must be in [4, 2000]"},
+        BadInputCase{"optimize_gait", "--dynamics_by_chain_rule=maybe {outputs}", 2,
+                     "--dynamics_by_chain_rule: 'maybe' is not"},
         BadInputCase{"optimize_gait", "--loose_stages=-1 {outputs}", 2,
                      "--loose_stages: must be in [0, 1000]"},
         BadInputCase{"optimize_gait", "--loose_stages=1001 {outputs}", 2,

@@ -61,6 +61,9 @@ DEFINE_int32(max_iterations, 200, "most Levenberg-Marquardt iterations per stage
 DEFINE_double(initial_rho_scale, 1.0,
               "factor on every family's initial penalty weight (dynamics 3e-4, periodicity "
               "3e-2, joint rates 3e-4, foot height 3, joint limits 3e-2; > 0)");
+DEFINE_bool(dynamics_by_chain_rule, false,
+            "the dynamics rows' Jacobian by the chain rule over Jets of (q, qd): faster per "
+            "iteration, another round-off");
 DEFINE_int32(loose_stages, 0,
              "the first stages that end at Ceres' relative cost change "
              "--loose_function_tolerance (an inexact method of multipliers), in [0, 1000]");
@@ -149,6 +152,7 @@ GaitProblemOptions GaitOptionsFromFlags(const BipedModel& model) {
   o.max_iterations_per_stage = FLAGS_max_iterations;
   for (double& rho : o.initial_rho) rho *= FLAGS_initial_rho_scale;
   o.rho_growth = FLAGS_rho_growth;
+  o.dynamics_by_chain_rule = FLAGS_dynamics_by_chain_rule;
   o.loose_stages = FLAGS_loose_stages;
   o.loose_function_tolerance = FLAGS_loose_function_tolerance;
   o.num_threads = FLAGS_num_threads;

@@ -91,6 +91,11 @@ struct GaitProblemOptions {
   double stall_ratio = 0.01;
   double max_rho = 1e10;
   int max_stages = 25;
+  // The dynamics rows' Jacobian by the chain rule (DynamicsConstraint::
+  // Evaluation::kChainRule): 20 % less time per iteration at N = 50, the same
+  // solution up to round-off, but that round-off sends the experiments'
+  // N = 200, vd = 0.9 solve to a failure (README, "Speed"); off by default.
+  bool dynamics_by_chain_rule = false;
   // An inexact method of multipliers: the first loose_stages stages end when
   // Ceres' relative cost change falls below loose_function_tolerance (their
   // minimizers only shape the trajectory and the multipliers; the later
