@@ -39,6 +39,10 @@ constexpr int kMaxThreads = 256;
 // N = 50: wu = 1e-6 converges, 1e-9 and 0 end with violations of ~1e-2).
 constexpr double kMinTorqueWeight = 1e-6;
 
+// Ceres' relative cost change that ends a (tight) stage: a stage need not be
+// solved beyond what the next multiplier update can use.
+constexpr double kStageFunctionTolerance = 1e-12;
+
 bool Finite(double v) { return std::isfinite(v); }
 
 }  // namespace
@@ -150,6 +154,15 @@ std::optional<OptionError> GaitProblemOptions::Validate() const {
     return OptionError{"max_iterations_per_stage",
                        "must be in [1, " + std::to_string(kMaxIterationsPerStage) + "], got " +
                            std::to_string(max_iterations_per_stage)};
+  }
+  if (loose_stages < 0 || loose_stages > kMaxStages) {
+    return OptionError{"loose_stages", "must be in [0, " + std::to_string(kMaxStages) +
+                                           "], got " + std::to_string(loose_stages)};
+  }
+  if (!(loose_function_tolerance >= kStageFunctionTolerance && loose_function_tolerance < 1.0)) {
+    return OptionError{"loose_function_tolerance",
+                       "must be in [" + FormatShort(kStageFunctionTolerance) + ", 1), got " +
+                           FormatShort(loose_function_tolerance)};
   }
   for (const auto& [field, tolerance] :
        {std::pair<const char*, double>{"dynamics_tolerance_nm", dynamics_tolerance_nm},
@@ -401,6 +414,26 @@ void GaitProblem::SetRho(const std::array<double, kNumFamilies>& rho) {
   }
 }
 
+GaitPenaltyState GaitProblem::PenaltyState() const {
+  GaitPenaltyState state;
+  state.num_intervals = options_.num_intervals;
+  state.rho = rho_;
+  for (const Penalty& penalty : blocks_->penalties) state.multipliers.push_back(penalty.lambda());
+  return state;
+}
+
+void GaitProblem::SetPenaltyState(const GaitPenaltyState& state) {
+  CHECK_EQ(state.num_intervals, options_.num_intervals) << "a state of another grid";
+  CHECK_EQ(state.multipliers.size(), blocks_->penalties.size())
+      << "a state of other constraint blocks";
+  for (size_t k = 0; k < state.multipliers.size(); ++k) {
+    blocks_->penalties[k].SetMultipliers(state.multipliers[k]);
+  }
+  for (const double rho : state.rho) CHECK(rho > 0.0 && std::isfinite(rho)) << "rho " << rho;
+  SetRho(state.rho);
+  warm_penalties_ = true;
+}
+
 ceres::Solver::Options GaitProblem::SolverOptions() const {
   ceres::Solver::Options o;
   o.minimizer_type = ceres::TRUST_REGION;
@@ -417,7 +450,7 @@ ceres::Solver::Options GaitProblem::SolverOptions() const {
   o.max_num_line_search_step_size_iterations = 0;
   // A stage need not be solved beyond what the next multiplier update can
   // use; the callback below ends it as soon as every constraint holds.
-  o.function_tolerance = 1e-12;
+  o.function_tolerance = kStageFunctionTolerance;
   o.gradient_tolerance = 1e-16;
   o.parameter_tolerance = 1e-10;
   o.logging_type = options_.log_iterations ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
@@ -467,16 +500,22 @@ GaitSolveResult GaitProblem::Solve(const std::function<void(const StageReport&)>
   const auto start = std::chrono::steady_clock::now();
   GaitSolveResult result;
   ConstraintViolations before = Violations();
+  const bool warm = warm_penalties_;
+  warm_penalties_ = false;
   for (int stage = 0; stage < options_.max_stages; ++stage) {
     // The first stage shapes the trajectory at the guessed T; freed at once,
     // T runs to its lower bound for some speeds (measured: vd >= 0.7).
-    if (stage == 0) problem_->SetParameterBlockConstant(&duration_);
-    if (stage == 1) problem_->SetParameterBlockVariable(&duration_);
+    // A warm start (SetPenaltyState) frees T at once.
+    if (stage == 0 && !warm) problem_->SetParameterBlockConstant(&duration_);
+    if (stage == 1 && !warm) problem_->SetParameterBlockVariable(&duration_);
     // Fresh options (and ordering) each stage: Ceres edits the ordering it is
     // given, dropping the blocks that are constant in that solve.
     ceres::Solver::Options solver_options = SolverOptions();
     StopWhenFeasible stop_when_feasible(this);
     solver_options.update_state_every_iteration = true;
+    if (stage < options_.loose_stages) {
+      solver_options.function_tolerance = options_.loose_function_tolerance;
+    }
     solver_options.callbacks.push_back(&stop_when_feasible);
     StageReport report;
     report.stage = stage;

@@ -91,6 +91,20 @@ struct GaitProblemOptions {
   double stall_ratio = 0.01;
   double max_rho = 1e10;
   int max_stages = 25;
+  // The dynamics rows' Jacobian by the chain rule (DynamicsConstraint::
+  // Evaluation::kChainRule): 20 % less time per iteration at N = 50, the same
+  // solution up to round-off, but that round-off sends the experiments'
+  // N = 200, vd = 0.9 solve to a failure (README, "Speed"); off by default.
+  bool dynamics_by_chain_rule = false;
+  // An inexact method of multipliers: the first loose_stages stages end when
+  // Ceres' relative cost change falls below loose_function_tolerance (their
+  // minimizers only shape the trajectory and the multipliers; the later
+  // stages' 1e-12 decides the end point).  Measured at N = 50 with 4 stages:
+  // 361 -> 307 iterations (paper), 369 -> 316 (experiments), J1 the same to
+  // 1e-11, the gait's nodes moved by up to 1e-5 within the tolerances (README,
+  // "Speed").  Off by default: the committed gaits are the tight stages'.
+  int loose_stages = 0;
+  double loose_function_tolerance = 1e-6;
   double dynamics_tolerance_nm = 1e-6;    // ||M qdd + h - u||_inf
   double periodicity_tolerance = 1e-8;    // eq. 20-21, rad and rad/s
   double inequality_tolerance = 1e-8;     // qd box, foot height, q box
@@ -176,6 +190,17 @@ struct GaitSolveResult {
   double wall_time_s = 0.0;
 };
 
+// The continuation's state at the end of a solve: the penalty weight of every
+// family and the multipliers of every constraint block (in the
+// transcription's order).  A warm start from a neighbouring solution's state
+// (GaitProblem::SetPenaltyState) begins where that solve ended, instead of
+// with soft weights and zero multipliers that walk away from the start.
+struct GaitPenaltyState {
+  int num_intervals = 0;
+  std::array<double, kNumFamilies> rho = {};
+  std::vector<std::vector<double>> multipliers;  // one list per constraint block
+};
+
 struct GaitVariable;  // src/gait_transcription.h
 
 class GaitProblem {
@@ -202,6 +227,16 @@ class GaitProblem {
   // Adds uniform noise to the current guess, projected into the bounds.  The
   // perturbation must be valid (CHECK).
   void PerturbGuess(const GuessPerturbation& perturbation);
+
+  // The penalty weights and multipliers now (after Solve(): where the
+  // continuation ended).
+  GaitPenaltyState PenaltyState() const;
+  // Starts the next Solve() from this state: its weights and multipliers, and
+  // T free from the first stage (the guess is a solution's neighbour, not the
+  // plain interpolation).  The state must come from a problem with the same
+  // constraint blocks (the same options but vd, say): the same N, block count
+  // and row counts (CHECK).
+  void SetPenaltyState(const GaitPenaltyState& state);
 
   GaitSolveResult Solve(const std::function<void(const StageReport&)>& on_stage = {});
 
@@ -245,6 +280,7 @@ class GaitProblem {
   std::vector<std::array<double, kNumJoints>> u_;  // N nodes
   double duration_ = 1.0;
   std::array<double, kNumFamilies> rho_ = {};
+  bool warm_penalties_ = false;  // SetPenaltyState() before the next Solve()
   std::unique_ptr<Blocks> blocks_;
   std::unique_ptr<ceres::Manifold> torque_manifold_;
   std::unique_ptr<ceres::Problem> problem_;
