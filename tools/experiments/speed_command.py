@@ -6,7 +6,7 @@ runs), for each controller setting and contact, without a push and with a
 "The speed command experiment").
 
   /usr/bin/python3 tools/experiments/speed_command.py [--gait_library=data/gait_library]
-      [--build_dir=build] [--controllers=rhc,rhc-tc10,pd] [--contacts=pinned,unilateral]
+      [--build_dir=build] [--controllers=rhc,rhc-stiff,rhc-tc10,pd] [--contacts=pinned,unilateral]
       [--speed_command=0:0.5,4:0.8,8:0.4] [--duration_s=12] [--push_ns=40]
       [--jobs=N | --scheduler=tcp://host:port] [--runs_dir=DIR] [--out=speed_command.json]
 
@@ -52,7 +52,7 @@ PUSH_NS = protocol.PUSH_NS       # §4.1's 40 N*s, 0.01 s at the hip
 TOLERANCE = 0.05                 # +-5 % of the command
 WINDOW_S = 2.0
 REACH_LIMIT_S = 3.0
-CONTROLLERS = ("rhc", "rhc-tc10", "pd")
+CONTROLLERS = ("rhc", "rhc-stiff", "rhc-tc10", "pd")
 SWITCHES = ("impact", "immediate")   # simulate --speed_command_switch
 
 

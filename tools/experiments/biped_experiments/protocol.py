@@ -73,6 +73,11 @@ CONTROLLERS = {
     "rhc": Controller({"controller": "rhc"}, "working setting", experiments=True),
     "rhc-tc10": Controller({"controller": "rhc", "rhc_horizon_s": 0.01},
                            "the working Sf with the paper's Tc", experiments=True),
+    # The working setting with Sf ten times stiffer: it walks the library's
+    # gaits at their speed up to 0.9 m/s (the working one lags from 0.65 m/s
+    # on; README, "Following a speed command").
+    "rhc-stiff": Controller({"controller": "rhc", "rhc_endpoint_scale": 1e5},
+                            "the working setting with Sf x 10", experiments=True),
     "rhc-paper": Controller({"controller": "rhc", "rhc_setting": "paper"},
                             "the paper's literal Tc and Sf", experiments=True),
     "rhc-ctg": Controller({"controller": "rhc", "rhc_setting": "cost_to_go"},
