@@ -44,8 +44,15 @@ def contact_text(options):
 
 
 def rhc_settings_text(summary):
-    return (f"Tc = {ms_text(summary['rhc_horizon_s'].num())}, Sf scale "
-            f"{summary['rhc_endpoint_scale'].num():g}")
+    """'Tc = 30 ms, Sf scale 10000', or 'Tc = 10 ms, endpoint: the gait's
+    cost-to-go' (summary rhc_endpoint, written only for that endpoint)."""
+    tc = f"Tc = {ms_text(summary['rhc_horizon_s'].num())}"
+    if summary.has("rhc_endpoint"):
+        endpoint = summary["rhc_endpoint"]
+        if endpoint.string() != "cost_to_go":
+            raise endpoint.error(f"unknown endpoint '{endpoint.string()}' (known: cost_to_go)")
+        return f"{tc}, endpoint: the gait's cost-to-go"
+    return f"{tc}, Sf scale {summary['rhc_endpoint_scale'].num():g}"
 
 
 def pd_rate_text(summary):

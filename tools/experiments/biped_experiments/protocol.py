@@ -73,15 +73,15 @@ CONTROLLERS = {
     "rhc": Controller({"controller": "rhc"}, "working setting", experiments=True),
     "rhc-tc10": Controller({"controller": "rhc", "rhc_horizon_s": 0.01},
                            "the working Sf with the paper's Tc", experiments=True),
-    # The working setting with Sf ten times stiffer: it walks the library's
-    # gaits at their speed up to 0.9 m/s (the working one lags from 0.65 m/s
-    # on; README, "Following a speed command").
-    "rhc-stiff": Controller({"controller": "rhc", "rhc_endpoint_scale": 1e5},
-                            "the working setting with Sf x 10", experiments=True),
+    # The working setting with Sf ten times stiffer: held on the library's
+    # gaits it walks within 5 % of their speed from 0.30 to 0.90 m/s, the
+    # working one only up to 0.60 (README, "Following a speed command").
+    "rhc-stiff": Controller({"controller": "rhc", "rhc_endpoint_scale": 100000},
+                            "the working setting with a stiffer Sf", experiments=True),
     "rhc-paper": Controller({"controller": "rhc", "rhc_setting": "paper"},
                             "the paper's literal Tc and Sf", experiments=True),
     "rhc-ctg": Controller({"controller": "rhc", "rhc_setting": "cost_to_go"},
-                          "the paper's Tc, the gait's cost-to-go as the endpoint",
+                          "the gait's cost-to-go as the endpoint",
                           experiments=True),
     # A 1 kHz servo: the PD study's best time-indexed reading (the same
     # limits as a continuous law, whose time series would not hold its
