@@ -33,16 +33,11 @@
 
 namespace biped {
 
-// The most samples of RhcSwingClearance (rhc_swing_clearance.h).
-constexpr int kMaxRhcClearanceSamples = 4;
-
 // What changes between control steps: the current state and the reference.
 struct RhcConstants {
   double q0[kNumJoints] = {};
   double qd0[kNumJoints] = {};
   double reference[2 * kNumJoints] = {};  // xo(t' + Tc) = (q, qd)
-  // RhcSwingClearance's least heights at its samples t' + s_k Tc.
-  double swing_least_height_m[kMaxRhcClearanceSamples] = {};
 };
 
 class RhcIntervalResidual {

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <limits>
 
 #include "biped/io.h"
 #include "ceres/ceres.h"
@@ -12,10 +11,8 @@
 #include "residuals/constraint.h"
 #include "residuals/cost_to_go_endpoint.h"
 #include "residuals/endpoint_cost.h"
-#include "residuals/interpolated_foot_height_constraint.h"
 #include "residuals/penalty.h"
 #include "residuals/rhc_interval_residual.h"
-#include "residuals/rhc_swing_clearance.h"
 
 namespace biped {
 namespace {
@@ -24,46 +21,6 @@ namespace {
 // one interval of eq. 30 any more.
 constexpr double kMaxHorizon_s = 1.0;
 constexpr int kMaxIterations = 100000;
-
-// RhcSwingClearance with `samples` samples (1..kMaxRhcClearanceSamples): its
-// penalized block, and the multiplier update at q(1) (returning the largest
-// violation, m).
-template <int kSamples>
-ceres::CostFunction* ClearanceBlock(const BipedModel& model, double horizon_s,
-                                    const RhcConstants* constants, const Penalty* penalty) {
-  return Penalized<RhcSwingClearance<kSamples>>::Create(
-      RhcSwingClearance<kSamples>(&model, horizon_s, constants), penalty);
-}
-template <int kSamples>
-double UpdateClearance(const BipedModel& model, double horizon_s, const RhcConstants* constants,
-                       const double* q1, Penalty* penalty) {
-  const RhcSwingClearance<kSamples> clearance(&model, horizon_s, constants);
-  double values[kSamples], rows[kSamples];
-  clearance(q1, values);
-  ConstraintRows(RhcSwingClearance<kSamples>::kKind, kSamples, values, clearance.lower().data(),
-                 clearance.upper().data(), rows);
-  penalty->UpdateMultipliers(rows);
-  return RowViolation(RhcSwingClearance<kSamples>::kKind, kSamples, rows);
-}
-ceres::CostFunction* ClearanceBlock(int samples, const BipedModel& model, double horizon_s,
-                                    const RhcConstants* constants, const Penalty* penalty) {
-  static_assert(kMaxRhcClearanceSamples == 4);
-  switch (samples) {
-    case 1: return ClearanceBlock<1>(model, horizon_s, constants, penalty);
-    case 2: return ClearanceBlock<2>(model, horizon_s, constants, penalty);
-    case 3: return ClearanceBlock<3>(model, horizon_s, constants, penalty);
-    default: return ClearanceBlock<4>(model, horizon_s, constants, penalty);
-  }
-}
-double UpdateClearance(int samples, const BipedModel& model, double horizon_s,
-                       const RhcConstants* constants, const double* q1, Penalty* penalty) {
-  switch (samples) {
-    case 1: return UpdateClearance<1>(model, horizon_s, constants, q1, penalty);
-    case 2: return UpdateClearance<2>(model, horizon_s, constants, q1, penalty);
-    case 3: return UpdateClearance<3>(model, horizon_s, constants, q1, penalty);
-    default: return UpdateClearance<4>(model, horizon_s, constants, q1, penalty);
-  }
-}
 
 }  // namespace
 
@@ -105,7 +62,7 @@ std::optional<OptionError> RhcOptions::Validate() const {
   if (!std::isfinite(vd_mps)) return OptionError{"vd_mps", "must be finite"};
   for (const auto& [field, rho] :
        {std::pair<const char*, double>{"dynamics_rho", dynamics_rho}, {"bounds_rho", bounds_rho},
-        {"torque_rho", torque_rho}, {"swing_clearance_rho", swing_clearance_rho}}) {
+        {"torque_rho", torque_rho}}) {
     if (!(rho > 0.0 && std::isfinite(rho))) {
       return OptionError{field, "must be a finite number > 0"};
     }
@@ -116,19 +73,6 @@ std::optional<OptionError> RhcOptions::Validate() const {
   }
   if (!(function_tolerance > 0.0 && function_tolerance < 1.0)) {
     return OptionError{"function_tolerance", "must be in (0, 1)"};
-  }
-  if (swing_clearance_samples < 1 || swing_clearance_samples > kMaxRhcClearanceSamples) {
-    return OptionError{"swing_clearance_samples",
-                       "must be in [1, " + std::to_string(kMaxRhcClearanceSamples) + "], got " +
-                           std::to_string(swing_clearance_samples)};
-  }
-  if (!(swing_landing_height_m >= 0.0 && swing_landing_height_m <= 1.0)) {
-    return OptionError{"swing_landing_height_m", "must be in [0, 1] m"};
-  }
-  if (!(swing_landing_slope_mps >= 0.0 && std::isfinite(swing_landing_slope_mps)) ||
-      (swing_landing_height_m > 0.0 && swing_landing_slope_mps == 0.0)) {
-    return OptionError{"swing_landing_slope_mps",
-                       "must be a finite number >= 0, > 0 with a landing height"};
   }
   return std::nullopt;
 }
@@ -145,7 +89,6 @@ struct RhcController::Problem {
   Penalty rate_penalty;
   Penalty limit_penalty;
   Penalty torque_penalty;
-  Penalty clearance_penalty;  // RhcSwingClearance's (swing_clearance)
   ceres::Problem problem;
   ceres::ResidualBlockId interval_block = nullptr;  // eq. 30's interval
   ceres::Solver::Options solver_options;
@@ -157,9 +100,7 @@ struct RhcController::Problem {
         rate_penalty(JointRateConstraint::kKind, JointRateConstraint::kNumResiduals,
                      o.bounds_rho),
         limit_penalty(BoxConstraint::kKind, BoxConstraint::kNumResiduals, o.bounds_rho),
-        torque_penalty(BoxConstraint::kKind, BoxConstraint::kNumResiduals, o.torque_rho),
-        clearance_penalty(ConstraintKind::kLowerBound, o.swing_clearance_samples,
-                          o.swing_clearance_rho) {
+        torque_penalty(BoxConstraint::kKind, BoxConstraint::kNumResiduals, o.torque_rho) {
     q1.fill(0.0);
     u0.fill(0.0);
     last_qdd.fill(0.0);
@@ -168,7 +109,7 @@ struct RhcController::Problem {
 
 RhcController::RhcController(const BipedModel& model, const Gait& gait,
                              const RhcOptions& options)
-    : model_(model), options_(options), reference_(model, gait), step_s_(gait.T) {
+    : model_(model), options_(options), reference_(model, gait) {
   const std::optional<OptionError> invalid = options_.Validate();
   CHECK(!invalid) << invalid->field << ": " << invalid->message;
   const TorqueBounds& tb = options_.torque_bounds;
@@ -190,11 +131,6 @@ RhcController::RhcController(const BipedModel& model, const Gait& gait,
   } else {
     p.problem.AddResidualBlock(EndpointCost::Create(sf_.data(), tc, &p.constants), nullptr,
                                p.q1.data());
-  }
-  if (options_.swing_clearance) {
-    p.problem.AddResidualBlock(ClearanceBlock(options_.swing_clearance_samples, model_, tc,
-                                              &p.constants, &p.clearance_penalty),
-                               nullptr, p.q1.data());
   }
   // NOTE: the torque box is a penalty, not Ceres parameter bounds: with u(0)
   // on a bound, the projected steps leave the dynamics valley and crawl (the
@@ -269,7 +205,6 @@ void RhcController::ComputeCostToGo(const Gait& gait) {
 
 bool RhcController::SetReference(const Gait& gait, double vd_mps) {
   reference_ = GaitReference(model_, gait);
-  step_s_ = gait.T;
   const bool new_vd = vd_mps != options_.vd_mps;
   options_.vd_mps = vd_mps;
   if (cost_to_go_ != nullptr) ComputeCostToGo(gait);
@@ -286,10 +221,6 @@ bool RhcController::SetReference(const Gait& gait, double vd_mps) {
 RhcController::~RhcController() = default;
 
 const ceres::Solver::Summary& RhcController::last_summary() const { return problem_->summary; }
-
-double RhcController::last_swing_least_height() const {
-  return problem_->constants.swing_least_height_m[options_.swing_clearance_samples - 1];
-}
 
 Vec5<double> RhcController::last_q1() const { return Vec5<double>(problem_->q1.data()); }
 
@@ -310,22 +241,6 @@ Vec5<double> RhcController::Compute(const ControllerInput& in) {
     p.constants.qd0[i] = in.qd(i);
     p.constants.reference[i] = ref.q(i);
     p.constants.reference[kNumJoints + i] = ref.qd(i);
-  }
-  if (options_.swing_clearance) {
-    const LandingProfile landing{options_.swing_landing_height_m,
-                                 options_.swing_landing_slope_mps};
-    const int samples = options_.swing_clearance_samples;
-    for (int k = 0; k < samples; ++k) {
-      // t' + s_k Tc (RhcSwingClearance's samples).
-      const double t = t_ref - options_.horizon_s + (k + 1.0) / samples * options_.horizon_s;
-      double least = 0.0;
-      if (t > step_s_) {
-        least = -std::numeric_limits<double>::infinity();
-      } else if (2.0 * t > step_s_) {
-        least = landing.At(step_s_ - t);
-      }
-      p.constants.swing_least_height_m[k] = least;
-    }
   }
   if (cost_to_go_ != nullptr) {
     // The expansion at the grid phase nearest t' + Tc (V is a function of the
@@ -377,14 +292,6 @@ Vec5<double> RhcController::Compute(const ControllerInput& in) {
   last_defect_ = Vec5<double>(defect).cwiseAbs().maxCoeff();
   p.dynamics_penalty.UpdateMultipliers(defect);  // an equality's rows are its values
   max_defect_ = std::max(max_defect_, last_defect_);
-  if (options_.swing_clearance) {
-    // The clearance's multiplier, one update per step (a bound of -inf past
-    // T gives the row -inf: the multiplier returns to 0).
-    max_clearance_violation_ =
-        std::max(max_clearance_violation_,
-                 UpdateClearance(options_.swing_clearance_samples, model_, tc, &p.constants,
-                                 p.q1.data(), &p.clearance_penalty));
-  }
   return u;
 }
 
@@ -401,14 +308,6 @@ void RhcController::WriteSummaryFields(JsonWriter* json) const {
   for (double w : sf_) json->Value(w);
   json->EndArray();
   json->Key("rhc_horizon_s").Value(options_.horizon_s);
-  if (options_.swing_clearance) {
-    json->Key("rhc_swing_clearance").Value(true);
-    json->Key("rhc_swing_clearance_samples").Value(options_.swing_clearance_samples);
-    json->Key("rhc_swing_clearance_rho").Value(options_.swing_clearance_rho);
-    json->Key("rhc_swing_landing_height_m").Value(options_.swing_landing_height_m);
-    json->Key("rhc_swing_landing_slope_mps").Value(options_.swing_landing_slope_mps);
-    json->Key("rhc_max_swing_clearance_violation_m").Value(max_clearance_violation_);
-  }
   if (cost_to_go_ != nullptr) {
     json->Key("rhc_endpoint").Value("cost_to_go");
     json->Key("rhc_cost_to_go_discounted").Value(options_.cost_to_go_discounted);

@@ -8,7 +8,6 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <limits>
 #include <memory>
 #include <random>
 #include <regex>
@@ -39,7 +38,6 @@
 #include "residuals/rhc_interval_residual.h"
 #include "residuals/rhc_stage_cost.h"
 #include "residuals/rhc_step_model.h"
-#include "residuals/rhc_swing_clearance.h"
 #include "residuals/speed_cost.h"
 #include "residuals/swing_foot_height_constraint.h"
 #include "residuals/torque_cost.h"
@@ -317,21 +315,6 @@ struct RhcIntervalCase {
   }
 };
 
-// The swing foot's clearance at node 1 (1 sample) and on the interval (4):
-// random bounds, a random posture q(1).
-template <int kSamples>
-struct RhcSwingClearanceCase {
-  using Functor = RhcSwingClearance<kSamples>;
-  static constexpr const char* kName = "RhcSwingClearance";
-  static Functor Make(RandomPoint& r) {
-    static RhcConstants constants;
-    constants = RandomConstants(r);
-    for (double& h : constants.swing_least_height_m) h = r.Uniform(-0.01, 0.05);
-    return Functor(&DynamicsCase::Model(), 0.01, &constants);
-  }
-  static Blocks Point(RandomPoint& r) { return {r.Q()}; }
-};
-
 // The cost-to-go's functors: a state (q in Table 2's box, qd of a few rad/s)
 // and a torque.
 std::vector<double> RandomState(RandomPoint& r) {
@@ -392,8 +375,7 @@ using AllFunctors =
                      InterpolatedFootHeightCase, TouchdownVelocityCase, NormalForceCase,
                      TorqueCostCase, SpeedCostCase, FrictionCostCase, EndpointCostCase,
                      RhcIntervalCase, RhcStepModelCase, RhcStageCostCase, RhcImpactMapCase,
-                     CostToGoEndpointCase, RhcSwingClearanceCase<1>,
-                     RhcSwingClearanceCase<4>>;
+                     CostToGoEndpointCase>;
 TYPED_TEST_SUITE(FunctorTest, AllFunctors);
 
 template <typename F>
@@ -414,8 +396,6 @@ template <>
 constexpr bool kIsConstraint<TouchdownVelocityConstraint> = true;
 template <>
 constexpr bool kIsConstraint<NormalForceConstraint> = true;
-template <int kSamples>
-constexpr bool kIsConstraint<RhcSwingClearance<kSamples>> = true;
 
 // Residuals evaluated at a point (double).
 template <typename F>
@@ -747,55 +727,6 @@ TEST(ResidualsTest, PenaltyIsTheAugmentedLagrangian) {
   const double violated = 0.2;
   ineq.Apply(&violated, &r);
   EXPECT_NEAR(r, std::sqrt(7.0) * 0.2, 1e-15);
-}
-
-// The clearance is the swing foot's height above each sample's bound, on
-// the stencil's constant-acceleration motion from x(t) to q(1); the penalty
-// is zero above the bounds and grows below them.
-TEST(ResidualsTest, RhcSwingClearanceIsTheHeightAboveEachSamplesBound) {
-  const BipedModel model;
-  RandomPoint r(23);
-  const double tc = 0.01;
-  RhcConstants constants = RandomConstants(r);
-  const RhcSwingClearance<4> f(&model, tc, &constants);
-  const RhcSwingClearance<1> node1(&model, tc, &constants);
-  Penalty penalty(ConstraintKind::kLowerBound, 4, 4.0);
-  std::unique_ptr<ceres::CostFunction> penalized(
-      Penalized<RhcSwingClearance<4>>::Create(f, &penalty));
-  for (int k = 0; k < kPoints; ++k) {
-    constants = RandomConstants(r);
-    for (double& h : constants.swing_least_height_m) h = r.Uniform(-0.05, 0.05);
-    const auto q1 = r.Q();
-    double v[4], v1;
-    ASSERT_TRUE(f(q1.data(), v));
-    ASSERT_TRUE(node1(q1.data(), &v1));
-    const double* params[] = {q1.data()};
-    double residual[4];
-    ASSERT_TRUE(penalized->Evaluate(params, residual, nullptr));
-    for (int j = 0; j < 4; ++j) {
-      // q(t + s Tc) with the constant acceleration 2 (q1 - q0 - Tc qd0) / Tc^2.
-      const double s = (j + 1) / 4.0, t = s * tc;
-      Vec5<double> q;
-      for (int i = 0; i < kNumJoints; ++i) {
-        const double qdd = 2.0 * (q1[i] - constants.q0[i] - tc * constants.qd0[i]) / (tc * tc);
-        q(i) = constants.q0[i] + t * constants.qd0[i] + 0.5 * t * t * qdd;
-      }
-      const double height = model.Position(Point::kSwingFoot, q)(1);
-      EXPECT_NEAR(v[j], height - constants.swing_least_height_m[j], 1e-12) << j;
-      EXPECT_NEAR(residual[j], 2.0 * std::max(0.0, constants.swing_least_height_m[j] - height),
-                  1e-12) << j;
-    }
-    // One sample: node 1, q(1) itself, against the first bound.
-    EXPECT_NEAR(v1, model.Position(Point::kSwingFoot, Vec5<double>(q1.data()))(1) -
-                        constants.swing_least_height_m[0], 1e-15);
-  }
-  // No bounds (past the step's end): no penalty at any posture.
-  for (double& h : constants.swing_least_height_m) h = -std::numeric_limits<double>::infinity();
-  const auto q1 = r.Q();
-  const double* params[] = {q1.data()};
-  double residual[4];
-  ASSERT_TRUE(penalized->Evaluate(params, residual, nullptr));
-  for (const double x : residual) EXPECT_EQ(x, 0.0);
 }
 
 }  // namespace

@@ -3,7 +3,6 @@
 // against the minimizer.  (Its functors' derivatives: residuals_test.cc.)
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <memory>
 #include <random>
 #include <string>
@@ -124,67 +123,6 @@ TEST(RhcControllerTest, PushedStateSolveReachesTheMinimizer) {
               ((u_ref - bounds.u_min).cwiseAbs().minCoeff() < 1e-3))
       << u_ref.transpose();
   EXPECT_LT(rhc.max_torque_bound_violation(), 1e-2);
-}
-
-// The swing clearance's bound at node 1 through the step: 0 in the first
-// half, the landing profile min(h_land, v_land (T - t)) in the landing half
-// (t = t' + Tc), none past T.
-TEST(RhcControllerTest, SwingClearanceBoundFollowsTheLandingProfile) {
-  const BipedModel model;
-  const Gait gait = PaperGait();
-  RhcOptions options = RhcOptions::PaperLiteral();
-  options.swing_clearance = true;
-  options.swing_landing_height_m = 0.005;
-  options.swing_landing_slope_mps = 0.2;
-  RhcController rhc(model, gait, options);
-  const GaitReference reference(model, gait);
-  for (int j = 0; j <= gait.N; ++j) {
-    ControllerInput in;
-    in.q = gait.nodes[j].q;
-    in.qd = gait.nodes[j].qd;
-    rhc.Compute(in);
-    const double t =
-        reference.NearestTime(model.Position(Point::kHip, in.q)(0)) + options.horizon_s;
-    const double bound = rhc.last_swing_least_height();
-    if (t > gait.T) {
-      EXPECT_EQ(bound, -std::numeric_limits<double>::infinity()) << "node " << j;
-    } else if (2 * t > gait.T) {
-      EXPECT_DOUBLE_EQ(bound, std::min(0.005, 0.2 * (gait.T - t))) << "node " << j;
-    } else {
-      EXPECT_EQ(bound, 0.0) << "node " << j;
-    }
-  }
-}
-
-// Early in the step, the swing foot a few mm up and thrown down at 1 m/s:
-// without the clearance the solution's foot is under the ground at node 1;
-// with a stiff clearance (rho = 1e8 / m^2: 1 mm below costs 50, 10 N*m of
-// torque for one step wu |u|^2 Tc = 1e-4) it stays within a tenth of that
-// depth at the first solve.  (At the default 1e4, 1 mm costs 5e-3: the first
-// solve is soft, and the multiplier updates of the following steps stiffen
-// it.)
-TEST(RhcControllerTest, SwingClearanceKeepsTheFootUp) {
-  const BipedModel model;
-  const Gait gait = PaperGait();
-  const GaitNode& node = gait.nodes[3];
-  ASSERT_GT(model.Position(Point::kSwingFoot, node.q)(1), 0.0);
-  ControllerInput in;
-  in.q = node.q;
-  const Eigen::Matrix<double, 1, kNumJoints> jy = model.Jacobian(Point::kSwingFoot, node.q).row(1);
-  in.qd = node.qd + jy.transpose() * (-1.0 - jy * node.qd) / jy.squaredNorm();
-  ASSERT_NEAR((model.Jacobian(Point::kSwingFoot, in.q) * in.qd)(1), -1.0, 1e-9);
-  double depth[2];
-  for (const bool clearance : {false, true}) {
-    RhcOptions options = RhcOptions::CostToGoSetting();
-    options.swing_clearance = clearance;
-    options.swing_clearance_rho = 1e8;
-    RhcController rhc(model, gait, options);
-    rhc.Compute(in);
-    ASSERT_TRUE(rhc.last_summary().IsSolutionUsable());
-    depth[clearance] = -model.Position(Point::kSwingFoot, rhc.last_q1())(1);
-  }
-  EXPECT_GT(depth[0], 0.0);
-  EXPECT_LT(depth[1], 0.1 * depth[0]) << depth[1] << " vs " << depth[0];
 }
 
 }  // namespace

@@ -11,7 +11,6 @@
 // line on stderr naming it, no output file written).
 
 #include <cmath>
-#include <cstdlib>
 #include <algorithm>
 #include <initializer_list>
 #include <iostream>
@@ -125,15 +124,6 @@ DEFINE_bool(rhc_cost_to_go_gait_torque_box, false,
 DEFINE_bool(rhc_cost_to_go_discounted, true,
             "with --rhc_setting=cost_to_go: the cost-to-go's recursion and endpoint "
             "discounted by eps (false: undiscounted, a diagnostic)");
-DEFINE_bool(rhc_swing_clearance, false,
-            "the RHC keeps the swing foot above the gait's clearance at node 1: above the "
-            "ground, in the landing half above the gait file's landing profile "
-            "min(landing_height_m, landing_slope_mps (T - t)) (absent: 0), no bound past T");
-DEFINE_int32(rhc_swing_clearance_samples, biped::RhcOptions().swing_clearance_samples,
-             "with --rhc_swing_clearance: where the clearance holds, at (k + 1) / samples of "
-             "the interval, k < samples (1: node 1 alone; at most 4)");
-DEFINE_double(rhc_swing_clearance_rho, biped::RhcOptions().swing_clearance_rho,
-              "with --rhc_swing_clearance: the clearance penalty's weight, 1/m^2 (> 0)");
 DEFINE_double(rhc_horizon_s, -1,
               "override the RHC horizon Tc, s (> 0); default: the --rhc_setting's (working "
               "0.03, §4's 0.01)");
@@ -345,28 +335,6 @@ SpeedCommand CommandFromFlags(const GaitLibrary& library) {
   return command;
 }
 
-// The landing profile of the gait's header (landing_height_m,
-// landing_slope_mps; 0 where absent) into the RHC's swing clearance.
-void SwingLandingFromHeader(const Gait& gait, RhcOptions* options) {
-  const std::string source = FLAGS_gait_library.empty() ? FLAGS_gait : FLAGS_gait_library;
-  for (const auto& [key, value] : gait.header) {
-    double* field = key == "landing_height_m"    ? &options->swing_landing_height_m
-                    : key == "landing_slope_mps" ? &options->swing_landing_slope_mps
-                                                 : nullptr;
-    if (field == nullptr) continue;
-    char* end = nullptr;
-    *field = std::strtod(value.c_str(), &end);
-    if (value.empty() || *end != '\0') {
-      tools::InputError(source + ": header " + key + "=" + value + ": not a number");
-    }
-  }
-  if (const std::optional<OptionError> error = options->Validate();
-      error && error->field.rfind("swing_landing_", 0) == 0) {
-    tools::InputError(source + ": header " + error->field.substr(std::string("swing_").size()) +
-                      ": " + error->message);
-  }
-}
-
 // The controller factory: one branch per --controller value.  `gait` must
 // outlive the controller.
 std::unique_ptr<Controller> MakeController(const std::string& name, const Gait& gait) {
@@ -412,18 +380,6 @@ std::unique_ptr<Controller> MakeController(const std::string& name, const Gait& 
     }
     std::copy(weights.begin(), weights.end(), options.endpoint_weights.begin());
     options.max_iterations = FLAGS_rhc_max_iterations;
-    if (FLAGS_rhc_swing_clearance) {
-      options.swing_clearance = true;
-      options.swing_clearance_samples = FLAGS_rhc_swing_clearance_samples;
-      options.swing_clearance_rho = FLAGS_rhc_swing_clearance_rho;
-      SwingLandingFromHeader(gait, &options);
-    } else {
-      for (const char* flag : {"rhc_swing_clearance_samples", "rhc_swing_clearance_rho"}) {
-        if (!gflags::GetCommandLineFlagInfoOrDie(flag).is_default) {
-          tools::FlagError(flag, "needs --rhc_swing_clearance");
-        }
-      }
-    }
     options.vd_mps = gait.vd;  // eq. 16's vd: the speed the reference was optimized for
     if (const std::optional<OptionError> error = options.Validate()) {
       // Every field a flag sets is the flag's name without "rhc_".

@@ -9,7 +9,6 @@
 //   (include/biped/cost_to_go.h): the Bellman step of the discounted J1,
 //   s.t. the dynamics (eq. 18), Table 2's q and qd boxes at node 1, and
 //        |u1| <= 50, |ui| <= 500: augmented-Lagrangian penalties,
-//        (opt-in) the swing foot above the gait's clearance at node 1,
 //
 // L the gait optimizer's Lagrangian (eq. 16) and xo the gait state nearest
 // the current one by the hip's position (GaitReference).  The torque applied
@@ -74,21 +73,6 @@ struct RhcOptions {
   // J1's first-order terms in the recursion (CostToGoOptions::stage_gradient).
   bool cost_to_go_stage_gradient = true;
 
-  // The gait problem's swing-foot clearance at node 1 (RhcSwingClearance):
-  // p2v(q(1)) >= 0 in the first half of the step and >= min(h_land, v_land
-  // (T - t' - Tc)) in the landing half (the landing profile of
-  // InterpolatedFootHeightConstraint, the gait file's landing_height_m and
-  // landing_slope_mps), no bound past T (the foot may strike the ground); an
-  // augmented-Lagrangian penalty of weight swing_clearance_rho (1/m^2), one
-  // multiplier update per step.  Off: the problem as §3.2 has it.
-  bool swing_clearance = false;
-  // The clearance at node 1 alone (1) or also at the interval's (k + 1) /
-  // samples, on the stencil's constant-acceleration motion (up to 4).
-  int swing_clearance_samples = 1;
-  double swing_clearance_rho = 1e4;
-  double swing_landing_height_m = 0.0;   // h_land
-  double swing_landing_slope_mps = 0.0;  // v_land; > 0 if h_land > 0
-
   // The Lagrangian of eq. 16, as in the gait optimization (Table 2).
   double wu = 1e-4, wv = 1e2, wr = 1e-6;
   double epsilon = 0.36787944117144233;
@@ -136,11 +120,6 @@ class RhcController : public Controller {
   // solution left the torque box before the clamp (N*m).
   int iteration_limit_hits() const { return iteration_limit_hits_; }
   double max_torque_bound_violation() const { return max_torque_violation_; }
-  // With swing_clearance: the bound at node 1 of the last solve (m, -inf
-  // past T), and the largest amount by which a solution's swing foot was
-  // below a bound (m).
-  double last_swing_least_height() const;
-  double max_swing_clearance_violation() const { return max_clearance_violation_; }
   // The cost-to-go of the endpoint (null for the diagonal one) and the
   // seconds its computation took.
   const CostToGo* cost_to_go() const { return cost_to_go_.get(); }
@@ -165,8 +144,6 @@ class RhcController : public Controller {
   int failed_solves_ = 0;
   int iteration_limit_hits_ = 0;
   double max_torque_violation_ = 0.0;
-  double step_s_ = 0.0;  // the reference gait's T
-  double max_clearance_violation_ = 0.0;
 };
 
 }  // namespace biped
