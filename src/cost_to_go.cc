@@ -33,6 +33,8 @@ void Linearize(const ceres::CostFunction& cost, const double* x, const double* u
   CHECK(cost.Evaluate(params, value->data(), jacobians));
 }
 
+using Mat15 = Eigen::Matrix<double, 15, 15>;
+
 Vec10 StateOf(const GaitState& s) {
   Vec10 x;
   x << s.q, s.qd;
@@ -40,6 +42,33 @@ Vec10 StateOf(const GaitState& s) {
 }
 
 }  // namespace
+
+void StepModelHessians(const BipedModel& model, double h, const Vec10& x, const Vec5<double>& u,
+                       std::vector<Mat15>* hessians, double step) {
+  std::unique_ptr<ceres::CostFunction> f(RhcStepModel::Create(&model, h));
+  Eigen::Matrix<double, 15, 1> z;
+  z << x, u;
+  // Jacobian (10 x 15) of the step at z.
+  auto jacobian = [&](const Eigen::Matrix<double, 15, 1>& at) {
+    Vec10 value;
+    Eigen::Matrix<double, 10, 10, Eigen::RowMajor> jx;
+    Eigen::Matrix<double, 10, 5, Eigen::RowMajor> ju;
+    Linearize<10>(*f, at.data(), at.data() + 10, &value, &jx, &ju);
+    Eigen::Matrix<double, 10, 15> j;
+    j << jx, ju;
+    return j;
+  };
+  hessians->assign(10, Mat15::Zero());
+  for (int c = 0; c < 15; ++c) {
+    const double delta = step * std::max(1.0, std::abs(z(c)));
+    Eigen::Matrix<double, 15, 1> plus = z, minus = z;
+    plus(c) += delta;
+    minus(c) -= delta;
+    const Eigen::Matrix<double, 10, 15> dj = (jacobian(plus) - jacobian(minus)) / (2.0 * delta);
+    for (int i = 0; i < 10; ++i) (*hessians)[i].row(c) = dj.row(i);
+  }
+  for (Mat15& m : *hessians) m = 0.5 * (m + m.transpose()).eval();
+}
 
 std::optional<OptionError> CostToGoOptions::Validate() const {
   if (!(step_s > 0.0 && step_s <= 0.1)) return OptionError{"step_s", "must be in (0, 0.1] s"};
@@ -80,7 +109,9 @@ bool CostToGo::Compute(const BipedModel& model, const Gait& gait, const CostToGo
     n.x = StateOf(InterpolateGait(gait, n.s));
   }
 
-  // The steps' linear models and running costs about the nominal torques.
+  // The steps' linear models and running costs about the nominal torques
+  // (and with second_order the dynamics' Hessians).
+  std::vector<std::vector<Mat15>> step_hessians(o.second_order ? num_steps : 0);
   for (int k = 0; k < num_steps; ++k) {
     CostToGoNode& n = c.nodes_[k];
     const Vec10& x0 = n.x;
@@ -104,6 +135,7 @@ bool CostToGo::Compute(const BipedModel& model, const Gait& gait, const CostToGo
     n.A = ax;
     n.B = bu;
     n.d = f - x1;
+    if (o.second_order) StepModelHessians(model, h, x0, n.u_nominal, &step_hessians[k]);
 
     std::unique_ptr<ceres::CostFunction> stage(RhcStageCost::Create(
         RhcStageCost(&model, h, o.epsilon, o.wu, o.wv, o.wr, o.vd_mps)));
@@ -180,7 +212,21 @@ bool CostToGo::Compute(const BipedModel& model, const Gait& gait, const CostToGo
     if (k < num_steps - 1) c.held_rows_ += static_cast<int>(joints.size());
   }
 
+  // With second_order: P's negative eigenvalues (the dynamics' curvature can
+  // make it indefinite) raised to zero, the steps counted per stride and the
+  // largest relative to P's largest eigenvalue kept.
+  auto project = [&c](Mat10* p) {
+    const Eigen::SelfAdjointEigenSolver<Mat10> eig(*p);
+    const Vec10& lambda = eig.eigenvalues();
+    if (lambda.minCoeff() >= 0.0) return;
+    ++c.regularized_steps_;
+    c.max_regularization_ = std::max(
+        c.max_regularization_, -lambda.minCoeff() / std::max(lambda.cwiseAbs().maxCoeff(), 1e-300));
+    *p = eig.eigenvectors() * lambda.cwiseMax(0.0).asDiagonal() * eig.eigenvectors().transpose();
+    *p = 0.5 * (*p + p->transpose()).eval();
+  };
   for (int stride = 1; stride <= o.max_strides && !converged; ++stride) {
+    c.regularized_steps_ = 0;
     Mat10 p = s.transpose() * p_next * s;
     p = 0.5 * (p + p.transpose()).eval();
     Vec10 g = s.transpose() * (p_next * e + g_next);
@@ -190,8 +236,13 @@ bool CostToGo::Compute(const BipedModel& model, const Gait& gait, const CostToGo
       CostToGoNode& n = c.nodes_[k];
       const Mat10 pg = n.gamma * p;
       const Vec10 w = pg * n.d + n.gamma * g;
-      const Mat5x10 qux = n.H.bottomLeftCorner<5, 10>() + n.B.transpose() * pg * n.A;
-      const Mat5<double> quu = n.H.bottomRightCorner<5, 5>() + n.B.transpose() * pg * n.B;
+      if (o.second_order) {
+        n.curvature.setZero();
+        for (int i = 0; i < 10; ++i) n.curvature += w(i) * step_hessians[k][i];
+      }
+      const Mat15 hk = n.H + n.curvature;
+      const Mat5x10 qux = hk.bottomLeftCorner<5, 10>() + n.B.transpose() * pg * n.A;
+      const Mat5<double> quu = hk.bottomRightCorner<5, 5>() + n.B.transpose() * pg * n.B;
       const Vec5<double> qu = n.grad.tail<5>() + n.B.transpose() * w;
       const Eigen::MatrixXd& sel = free_torques;
       const Eigen::MatrixXd qvv = sel.transpose() * quu * sel;
@@ -246,9 +297,10 @@ bool CostToGo::Compute(const BipedModel& model, const Gait& gait, const CostToGo
       const Mat10 a_cl = n.A - n.B * n.K;
       const Vec10 d_cl = n.d - n.B * n.k;
       const Vec10 g_new =
-          m.transpose() * (n.H * m0 + n.grad) + a_cl.transpose() * (pg * d_cl + n.gamma * g);
-      p = m.transpose() * n.H * m + a_cl.transpose() * pg * a_cl;
+          m.transpose() * (hk * m0 + n.grad) + a_cl.transpose() * (pg * d_cl + n.gamma * g);
+      p = m.transpose() * hk * m + a_cl.transpose() * pg * a_cl;
       p = 0.5 * (p + p.transpose()).eval();
+      if (o.second_order) project(&p);
       g = g_new;
       n.P = p;
       n.g = g;
@@ -309,6 +361,40 @@ int CostToGo::NearestNode(double s) const {
     if (std::abs(nodes_[k].s - s) < std::abs(nodes_[best].s - s)) best = k;
   }
   return best;
+}
+
+void CostToGo::RollOut(const BipedModel& model, const Vec10& x0, int strides,
+                       std::vector<double>* max_deviation) const {
+  max_deviation->assign(strides, 0.0);
+  const int num_steps = static_cast<int>(nodes_.size()) - 1;
+  std::unique_ptr<ceres::CostFunction> impact(RhcImpactMap::Create(&model));
+  std::vector<std::unique_ptr<ceres::CostFunction>> steps(num_steps);
+  for (int k = 0; k < num_steps; ++k) {
+    steps[k].reset(RhcStepModel::Create(&model, nodes_[k].h));
+  }
+  Vec10 x = x0;
+  for (int stride = 0; stride < strides; ++stride) {
+    double& worst = (*max_deviation)[stride];
+    worst = (x - nodes_.front().x).cwiseAbs().maxCoeff();
+    for (int k = 0; k < num_steps && std::isfinite(worst); ++k) {
+      const CostToGoNode& n = nodes_[k];
+      const Vec5<double> u = n.u_nominal - n.K * (x - n.x) - n.k;
+      const double* params[2] = {x.data(), u.data()};
+      Vec10 next;
+      if (!steps[k]->Evaluate(params, next.data(), nullptr)) next.setConstant(NAN);
+      x = next;
+      const double dev = (x - nodes_[k + 1].x).cwiseAbs().maxCoeff();
+      worst = std::isfinite(dev) ? std::max(worst, dev) : INFINITY;
+    }
+    if (!std::isfinite(worst)) {
+      for (int r = stride; r < strides; ++r) (*max_deviation)[r] = INFINITY;
+      return;
+    }
+    const double* params[1] = {x.data()};
+    Vec10 plus;
+    if (!impact->Evaluate(params, plus.data(), nullptr)) plus.setConstant(NAN);
+    x = plus;
+  }
 }
 
 std::vector<std::complex<double>> CostToGo::Multipliers() const {

@@ -190,6 +190,7 @@ void RhcController::ComputeCostToGo(const Gait& gait) {
   o.ankle_torque_fixed = options_.cost_to_go_ankle_torque_fixed;
   o.active_boxes_held = options_.cost_to_go_active_boxes_held;
   o.stage_gradient = options_.cost_to_go_stage_gradient;
+  o.second_order = options_.cost_to_go_second_order;
   o.q_min = options_.state_bounds.q_min;
   o.q_max = options_.state_bounds.q_max;
   const auto start = std::chrono::steady_clock::now();
@@ -318,6 +319,11 @@ void RhcController::WriteSummaryFields(JsonWriter* json) const {
     json->Key("rhc_cost_to_go_active_boxes_held").Value(options_.cost_to_go_active_boxes_held);
     json->Key("rhc_cost_to_go_held_rows").Value(cost_to_go_->held_rows());
     json->Key("rhc_cost_to_go_stage_gradient").Value(options_.cost_to_go_stage_gradient);
+    if (options_.cost_to_go_second_order) {
+      json->Key("rhc_cost_to_go_second_order").Value(true);
+      json->Key("rhc_cost_to_go_regularized_steps").Value(cost_to_go_->regularized_steps());
+      json->Key("rhc_cost_to_go_max_regularization").Value(cost_to_go_->max_regularization());
+    }
     json->Key("rhc_cost_to_go_seconds").Value(cost_to_go_seconds_);
     json->Key("rhc_cost_to_go_strides").Value(cost_to_go_->strides());
     json->Key("rhc_cost_to_go_floored_eigenvalues").Value(cost_to_go_->floored_eigenvalues());

@@ -4,6 +4,8 @@
 // forward from random perturbations.  The functors' derivatives are in
 // residuals_test.cc; their values against their formulas here.
 #include <cmath>
+#include <iostream>
+#include <memory>
 #include <random>
 #include <string>
 
@@ -325,6 +327,183 @@ TEST(CostToGoControllerTest, RhcStepIsTheLqPolicy) {
     EXPECT_LT((u - lq).cwiseAbs().maxCoeff(), 1e-6) << "node " << node << ": " << u.transpose()
                                                      << " vs " << lq.transpose();
     EXPECT_GT((lq - n.u_nominal).cwiseAbs().maxCoeff(), 1.0);  // not the nominal torque
+  }
+}
+
+// sum_i w_i grad^2 f_i (f the one-step model) in z = (x, u) by second
+// differences of f's values, independent of StepModelHessians' differences
+// of the autodiff Jacobian.  (Nested Jets would be the exact check, but the
+// model's templates mix double and T, which ceres::Jet<ceres::Jet<>> does not
+// support.)
+Eigen::Matrix<double, 15, 15> WeightedHessianByValues(double h, const Vec10& x,
+                                                     const Vec5<double>& u, const Vec10& w) {
+  std::unique_ptr<ceres::CostFunction> step(RhcStepModel::Create(&Model(), h));
+  Eigen::Matrix<double, 15, 1> z;
+  z << x, u;
+  auto value = [&](const Eigen::Matrix<double, 15, 1>& at) {
+    Vec10 f;
+    const double* params[2] = {at.data(), at.data() + 10};
+    CHECK(step->Evaluate(params, f.data(), nullptr));
+    return w.dot(f);
+  };
+  Eigen::Matrix<double, 15, 15> hessian;
+  for (int a = 0; a < 15; ++a) {
+    for (int b = 0; b < 15; ++b) {
+      const double da = 1e-4 * std::max(1.0, std::abs(z(a)));
+      const double db = 1e-4 * std::max(1.0, std::abs(z(b)));
+      Eigen::Matrix<double, 15, 1> ea = Eigen::Matrix<double, 15, 1>::Zero(), eb = ea;
+      ea(a) = da;
+      eb(b) = db;
+      hessian(a, b) = (value(z + ea + eb) - value(z + ea - eb) - value(z - ea + eb) +
+                       value(z - ea - eb)) / (4.0 * da * db);
+    }
+  }
+  return hessian;
+}
+
+TEST(CostToGoSecondOrderTest, StepModelHessiansMatchSecondDifferences) {
+  std::mt19937 rng(23);
+  std::normal_distribution<double> normal;
+  const std::vector<CostToGoNode>& nodes = Discounted().nodes();
+  for (const int k : {0, 17, 45, static_cast<int>(nodes.size()) - 2}) {
+    const CostToGoNode& n = nodes[k];
+    Vec10 x = n.x, w;
+    Vec5<double> u = n.u_nominal;
+    for (int i = 0; i < 10; ++i) {
+      x(i) += (i < 5 ? 0.05 : 0.5) * normal(rng);
+      w(i) = normal(rng);
+    }
+    for (int i = 0; i < 5; ++i) u(i) += 5.0 * normal(rng);
+    std::vector<Eigen::Matrix<double, 15, 15>> hessians;
+    StepModelHessians(Model(), n.h, x, u, &hessians);
+    Eigen::Matrix<double, 15, 15> differences = Eigen::Matrix<double, 15, 15>::Zero();
+    for (int i = 0; i < 10; ++i) differences += w(i) * hessians[i];
+
+    const Eigen::Matrix<double, 15, 15> exact =
+        WeightedHessianByValues(n.h, x, u, w);
+    const double scale = exact.cwiseAbs().maxCoeff();
+    EXPECT_GT(scale, 1e-3);
+    EXPECT_LT((differences - exact).cwiseAbs().maxCoeff(), 1e-5 * scale) << k;
+    // The step is linear in the torque: no curvature in u.
+    const Mat5<double> uu = differences.bottomRightCorner<5, 5>();
+    EXPECT_LT(uu.cwiseAbs().maxCoeff(), 1e-9 * scale) << k;
+    std::cout << "node " << k << ": |differences - values| "
+              << (differences - exact).cwiseAbs().maxCoeff() << " of " << scale << "\n";
+  }
+}
+
+CostToGoOptions SecondOrderOptions() {
+  CostToGoOptions o;
+  o.second_order = true;
+  return o;
+}
+
+TEST(CostToGoSecondOrderTest, PeriodicSymmetricPositiveSemidefinite) {
+  const CostToGo c = Compute(SecondOrderOptions());
+  EXPECT_LT(c.last_change(), CostToGoOptions().tolerance);
+  double curvature = 0.0;
+  for (const CostToGoNode& n : c.nodes()) {
+    const double scale = n.P.cwiseAbs().maxCoeff();
+    EXPECT_LT((n.P - n.P.transpose()).cwiseAbs().maxCoeff(), 1e-14 * scale) << n.s;
+    const Eigen::SelfAdjointEigenSolver<Mat10> eig(n.P);
+    EXPECT_GT(eig.eigenvalues().minCoeff(), -1e-10 * eig.eigenvalues().maxCoeff()) << n.s;
+    curvature = std::max(curvature, n.curvature.cwiseAbs().maxCoeff());
+  }
+  EXPECT_GT(curvature, 0.0);
+  // Gauss-Newton's carries none.
+  for (const CostToGoNode& n : Discounted().nodes()) EXPECT_EQ(n.curvature.norm(), 0.0);
+  std::cout << "second order: " << c.strides() << " strides, " << c.regularized_steps()
+            << " regularized steps (largest shift " << c.max_regularization()
+            << "), floored eigenvalues " << c.floored_eigenvalues() << ", min ratio "
+            << c.min_eigenvalue_ratio() << ", largest |curvature| " << curvature
+            << ", |multiplier| max " << std::abs(c.Multipliers().front()) << "\n";
+}
+
+// RollOut against the same loop written out here from the functors.
+TEST(CostToGoSecondOrderTest, RollOutIsThePolicyOnTheNonlinearModel) {
+  const CostToGo& c = Discounted();
+  const std::vector<CostToGoNode>& nodes = c.nodes();
+  Vec10 x0 = nodes.front().x;
+  x0(6) += 0.05;
+  std::vector<double> rolled;
+  c.RollOut(Model(), x0, 1, &rolled);
+  ASSERT_EQ(rolled.size(), 1u);
+  Vec10 x = x0;
+  std::vector<double> expected(1, 0.0);
+  for (int stride = 0; stride < 1; ++stride) {
+    expected[stride] = (x - nodes.front().x).cwiseAbs().maxCoeff();
+    for (size_t k = 0; k + 1 < nodes.size(); ++k) {
+      const CostToGoNode& n = nodes[k];
+      const Vec5<double> u = n.u_nominal - n.K * (x - n.x) - n.k;
+      std::unique_ptr<ceres::CostFunction> step(RhcStepModel::Create(&Model(), n.h));
+      const double* params[2] = {x.data(), u.data()};
+      Vec10 next;
+      ASSERT_TRUE(step->Evaluate(params, next.data(), nullptr));
+      x = next;
+      expected[stride] = std::max(expected[stride], (x - nodes[k + 1].x).cwiseAbs().maxCoeff());
+    }
+  }
+  EXPECT_GE(rolled[0], 0.05);
+  EXPECT_EQ(rolled[0], expected[0]);
+  // Past the first stride the next impact's state enters.
+  std::vector<double> longer;
+  c.RollOut(Model(), x0, 2, &longer);
+  ASSERT_EQ(longer.size(), 2u);
+  EXPECT_EQ(longer[0], rolled[0]);
+  EXPECT_GT(longer[1], 0.0);
+  for (const bool second_order : {false, true}) {
+    CostToGoOptions o;
+    o.second_order = second_order;
+    for (const bool stage_gradient : {true, false}) {
+      o.stage_gradient = stage_gradient;
+      const CostToGo ctg = Compute(o);
+      std::vector<double> dev;
+      ctg.RollOut(Model(), ctg.nodes().front().x, 3, &dev);
+      std::cout << "roll-out, second_order " << second_order << ", stage_gradient "
+                << stage_gradient << ": max |x - xo| per stride " << dev[0] << " " << dev[1]
+                << " " << dev[2] << "\n";
+    }
+  }
+}
+
+// The RHC with the second-order cost-to-go is DDP's Bellman step: about a
+// gait state its torque's derivative in x is the DDP policy's -K (the one-step
+// problem has the nonlinear step, whose curvature the second-order terms
+// carry; Gauss-Newton's gain is further off).  Not exactly: the recursion
+// takes the curvature at the nominal torque uo, the RHC at its solution
+// uo - k, and P is projected onto the semidefinite cone.  (At node 5, no box
+// active, neither gain matches the RHC's: both 0.20 off of 0.45 N*m.)
+TEST(CostToGoSecondOrderTest, RhcGainIsTheDdpPolicy) {
+  RhcOptions options = RhcOptions::CostToGoSetting();
+  options.cost_to_go_ankle_torque_fixed = false;
+  options.cost_to_go_second_order = true;
+  CostToGoOptions gn_options;
+  gn_options.ankle_torque_fixed = false;
+  const CostToGo gn = Compute(gn_options);
+  std::mt19937 rng(29);
+  std::normal_distribution<double> normal;
+  for (const int node : {20, 40}) {
+    RhcController rhc(Model(), ExperimentGait(), options);
+    const CostToGoNode& n = rhc.cost_to_go()->nodes()[node - 1];
+    auto torque = [&](const Vec10& x) {
+      ControllerInput in;
+      in.q = x.head<5>();
+      in.qd = x.tail<5>();
+      Vec5<double> u;
+      for (int step = 0; step < 50; ++step) u = rhc.Compute(in);
+      return u;
+    };
+    for (int trial = 0; trial < 3; ++trial) {
+      Vec10 dx;
+      for (int i = 0; i < 10; ++i) dx(i) = (i < 5 ? 1e-4 : 1e-3) * normal(rng);
+      const Vec5<double> slope = (torque(n.x + dx) - torque(n.x - dx)) / 2.0;
+      const Vec5<double> ddp = -n.K * dx, gauss_newton = -gn.nodes()[node - 1].K * dx;
+      const double ddp_error = (slope - ddp).cwiseAbs().maxCoeff();
+      const double gn_error = (slope - gauss_newton).cwiseAbs().maxCoeff();
+      EXPECT_LT(ddp_error, gn_error / 3.0) << "node " << node << " trial " << trial;
+      std::cout << "node " << node << ": |slope - DDP| " << ddp_error << ", |slope - GN| "
+                << gn_error << ", |slope| " << slope.cwiseAbs().maxCoeff() << "\n";
+    }
   }
 }
 

@@ -53,6 +53,19 @@
 // eigenvalues below `eigenvalue_floor` times its largest are raised to that
 // floor (counted and reported) before the square root R_k (P = R^T R) and
 // c_k = R_k^-T g_k the endpoint residual uses.
+//
+// With `second_order` the recursion is DDP's instead of Gauss-Newton's: the
+// step's Hessian gets the co-state's curvature of the dynamics,
+//
+//   H_k += sum_i w_i grad^2 f_i(xo_k, uo_k),   w = gamma_k (P_k+1 d_k + g_k+1),
+//
+// w the gradient of gamma V_k+1 at the step's nominal end (the Hessians of the
+// ten outputs of RhcStepModel in (x, u) by central differences of its
+// autodiff Jacobian, StepModelHessians).  The step is linear in u, so the
+// curvature enters Qxx and Qux only; where it leaves P_k indefinite, P_k's
+// negative eigenvalues are raised to zero (counted, and the largest reported
+// relative to P_k's largest), which keeps the torque Hessian
+// Quu = H_uu + B^T gamma P_k+1 B positive definite.
 #ifndef BIPED_COST_TO_GO_H_
 #define BIPED_COST_TO_GO_H_
 
@@ -102,6 +115,9 @@ struct CostToGoOptions {
   // gradient vanishes at the optimum: the multipliers of the constraints the
   // gait file does not carry balance J1's gradient); the defects d stay.
   bool stage_gradient = true;
+  // DDP's second-order terms of the dynamics in the recursion (see above);
+  // false: Gauss-Newton.
+  bool second_order = false;
   double tolerance = 1e-10;
   int max_strides = 1000;
   double eigenvalue_floor = 1e-12;
@@ -128,6 +144,9 @@ struct CostToGoNode {
   // Running cost 1/2 [dx; du]^T H [dx; du] + q^T [dx; du] (+ const).
   Eigen::Matrix<double, 15, 15> H = Eigen::Matrix<double, 15, 15>::Zero();
   Eigen::Matrix<double, 15, 1> grad = Eigen::Matrix<double, 15, 1>::Zero();
+  // With second_order: the dynamics' curvature sum_i w_i grad^2 f_i of the
+  // last stride (zero otherwise); the recursion's Hessian is H + curvature.
+  Eigen::Matrix<double, 15, 15> curvature = Eigen::Matrix<double, 15, 15>::Zero();
   // The LQ policy du = -K dx - k.
   Mat5x10 K = Mat5x10::Zero();
   Vec5<double> k = Vec5<double>::Zero();
@@ -158,6 +177,19 @@ class CostToGo {
   // its eigenvalues: the LQ's own Floquet multipliers.
   const Mat10& monodromy() const { return monodromy_; }
   std::vector<std::complex<double>> Multipliers() const;
+  // With second_order: the nodes of the last stride whose P had negative
+  // eigenvalues raised to zero, and the largest such eigenvalue's magnitude
+  // relative to that P's largest (over all strides).
+  int regularized_steps() const { return regularized_steps_; }
+  double max_regularization() const { return max_regularization_; }
+
+  // The affine policy u = uo_k - K_k (x - xo_k) - k_k on the nonlinear
+  // one-step model (RhcStepModel) from x0 at phase 0, `strides` strides of the
+  // grid with the nonlinear impact map (RhcImpactMap) at each grid end (at
+  // the grid's time, not at the foot's touchdown): the largest |x - xo|
+  // (max norm over q and qd) of each stride, into *max_deviation.
+  void RollOut(const BipedModel& model, const Vec10& x0, int strides,
+               std::vector<double>* max_deviation) const;
 
  private:
   std::vector<CostToGoNode> nodes_;
@@ -169,7 +201,16 @@ class CostToGo {
   double last_change_ = 0.0;
   int floored_ = 0;
   double min_ratio_ = 0.0;
+  int regularized_steps_ = 0;
+  double max_regularization_ = 0.0;
 };
+
+// The Hessians in z = (x, u) of the ten outputs of RhcStepModel at (x, u),
+// by central differences (relative step `step`) of its autodiff Jacobian,
+// symmetrized: (*hessians)[i] = grad^2 f_i.
+void StepModelHessians(const BipedModel& model, double h, const Vec10& x, const Vec5<double>& u,
+                       std::vector<Eigen::Matrix<double, 15, 15>>* hessians,
+                       double step = 1e-5);
 
 }  // namespace biped
 

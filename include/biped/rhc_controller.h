@@ -72,6 +72,9 @@ struct RhcOptions {
   bool cost_to_go_active_boxes_held = true;
   // J1's first-order terms in the recursion (CostToGoOptions::stage_gradient).
   bool cost_to_go_stage_gradient = true;
+  // DDP's second-order terms of the dynamics in the recursion
+  // (CostToGoOptions::second_order; false: Gauss-Newton).
+  bool cost_to_go_second_order = false;
 
   // The Lagrangian of eq. 16, as in the gait optimization (Table 2).
   double wu = 1e-4, wv = 1e2, wr = 1e-6;
