@@ -289,7 +289,8 @@ bool CostToGo::Compute(const BipedModel& model, const Gait& gait, const CostToGo
       }
       n.K = sel * kv_gain;
       n.k = sel * kv_offset;
-      // V_k of that affine policy, exactly: l(dx, du) + gamma V_k+1(A dx + B du + d).
+      // V_k of that affine policy, exactly: l(dx, du) + gamma V_k+1(A dx + B du + d)
+      // (with second_order, l's Hessian carries the dynamics' curvature).
       Eigen::Matrix<double, 15, 10> m;
       m << Mat10::Identity(), -n.K;
       Eigen::Matrix<double, 15, 1> m0;
@@ -375,7 +376,7 @@ void CostToGo::RollOut(const BipedModel& model, const Vec10& x0, int strides,
   Vec10 x = x0;
   for (int stride = 0; stride < strides; ++stride) {
     double& worst = (*max_deviation)[stride];
-    worst = (x - nodes_.front().x).cwiseAbs().maxCoeff();
+    worst = (x - nodes_.front().x).head<5>().cwiseAbs().maxCoeff();
     for (int k = 0; k < num_steps && std::isfinite(worst); ++k) {
       const CostToGoNode& n = nodes_[k];
       const Vec5<double> u = n.u_nominal - n.K * (x - n.x) - n.k;
@@ -383,7 +384,7 @@ void CostToGo::RollOut(const BipedModel& model, const Vec10& x0, int strides,
       Vec10 next;
       if (!steps[k]->Evaluate(params, next.data(), nullptr)) next.setConstant(NAN);
       x = next;
-      const double dev = (x - nodes_[k + 1].x).cwiseAbs().maxCoeff();
+      const double dev = (x - nodes_[k + 1].x).head<5>().cwiseAbs().maxCoeff();
       worst = std::isfinite(dev) ? std::max(worst, dev) : INFINITY;
     }
     if (!std::isfinite(worst)) {

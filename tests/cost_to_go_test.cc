@@ -421,17 +421,19 @@ TEST(CostToGoSecondOrderTest, PeriodicSymmetricPositiveSemidefinite) {
 
 // RollOut against the same loop written out here from the functors.
 TEST(CostToGoSecondOrderTest, RollOutIsThePolicyOnTheNonlinearModel) {
-  const CostToGo& c = Discounted();
+  CostToGoOptions without_gradient;  // its roll-out stays finite
+  without_gradient.stage_gradient = false;
+  const CostToGo c = Compute(without_gradient);
   const std::vector<CostToGoNode>& nodes = c.nodes();
   Vec10 x0 = nodes.front().x;
-  x0(6) += 0.05;
+  x0(1) += 0.01;
   std::vector<double> rolled;
   c.RollOut(Model(), x0, 1, &rolled);
   ASSERT_EQ(rolled.size(), 1u);
   Vec10 x = x0;
   std::vector<double> expected(1, 0.0);
   for (int stride = 0; stride < 1; ++stride) {
-    expected[stride] = (x - nodes.front().x).cwiseAbs().maxCoeff();
+    expected[stride] = (x - nodes.front().x).head<5>().cwiseAbs().maxCoeff();
     for (size_t k = 0; k + 1 < nodes.size(); ++k) {
       const CostToGoNode& n = nodes[k];
       const Vec5<double> u = n.u_nominal - n.K * (x - n.x) - n.k;
@@ -440,10 +442,12 @@ TEST(CostToGoSecondOrderTest, RollOutIsThePolicyOnTheNonlinearModel) {
       Vec10 next;
       ASSERT_TRUE(step->Evaluate(params, next.data(), nullptr));
       x = next;
-      expected[stride] = std::max(expected[stride], (x - nodes[k + 1].x).cwiseAbs().maxCoeff());
+      expected[stride] =
+          std::max(expected[stride], (x - nodes[k + 1].x).head<5>().cwiseAbs().maxCoeff());
     }
   }
-  EXPECT_GE(rolled[0], 0.05);
+  EXPECT_GE(rolled[0], 0.01);
+  EXPECT_TRUE(std::isfinite(rolled[0]));
   EXPECT_EQ(rolled[0], expected[0]);
   // Past the first stride the next impact's state enters.
   std::vector<double> longer;
@@ -460,7 +464,7 @@ TEST(CostToGoSecondOrderTest, RollOutIsThePolicyOnTheNonlinearModel) {
       std::vector<double> dev;
       ctg.RollOut(Model(), ctg.nodes().front().x, 3, &dev);
       std::cout << "roll-out, second_order " << second_order << ", stage_gradient "
-                << stage_gradient << ": max |x - xo| per stride " << dev[0] << " " << dev[1]
+                << stage_gradient << ": max |q - qo| per stride, rad " << dev[0] << " " << dev[1]
                 << " " << dev[2] << "\n";
     }
   }

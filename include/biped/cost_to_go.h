@@ -186,8 +186,8 @@ class CostToGo {
   // The affine policy u = uo_k - K_k (x - xo_k) - k_k on the nonlinear
   // one-step model (RhcStepModel) from x0 at phase 0, `strides` strides of the
   // grid with the nonlinear impact map (RhcImpactMap) at each grid end (at
-  // the grid's time, not at the foot's touchdown): the largest |x - xo|
-  // (max norm over q and qd) of each stride, into *max_deviation.
+  // the grid's time, not at the foot's touchdown): the largest |q - qo|
+  // (max norm, rad) of each stride, into *max_deviation.
   void RollOut(const BipedModel& model, const Vec10& x0, int strides,
                std::vector<double>* max_deviation) const;
 
