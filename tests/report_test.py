@@ -427,9 +427,9 @@ class MakeReportTest(unittest.TestCase):
         self.assertIn("test cpu", report)
         self.assertIn("(\\|f1h\\| / f1v = 2 > mu = 1)", report)  # a '|' in a table cell
 
-    def report(self):
+    def report(self, flags=()):
         self.write_inputs()
-        done = self.make_report()
+        done = self.make_report(list(flags))
         self.assertEqual(done.returncode, 0, done.stderr)
         with open(self.report_path) as f:
             return f.read()
@@ -545,6 +545,19 @@ class MakeReportTest(unittest.TestCase):
                       done.stderr)
         self.assertFalse(os.path.exists(self.report_path))
 
+    def test_speed_command_figure_is_linked_when_drawn(self):
+        path = os.path.join(self.folder, "speed_command.json")
+        with open(path, "w") as f:
+            json.dump(make_speed_command(), f)
+        line = "Figure: `figures/speed_command.png`"
+        self.assertNotIn(line, self.report([f"--speed_command={path}"]))
+        with open(os.path.join(self.figures_dir, "speed_command.png"), "wb") as f:
+            f.write(b"\x89PNG tiny")
+        self.manifest["figures"].append({"file": "speed_command.png",
+                                         "paper_figure": "Speed command",
+                                         "caption": "the step speeds"})
+        self.assertIn(line, self.report([f"--speed_command={path}"]))
+
     def test_missing_robustness(self):
         self.write_inputs()
         os.remove(self.robustness_path)
@@ -635,6 +648,45 @@ class MakeReportTest(unittest.TestCase):
         self.assertIn("protocol: missing", done.stderr)
         with open(self.report_path) as f:
             self.assertEqual(f.read(), "previous report\n")
+
+
+class SpeedCommandFigureTest(unittest.TestCase):
+    """plot_report.draw_speed_command on a made-up experiment: a PNG and its
+    manifest entry, or an InputError naming the file."""
+
+    def setUp(self):
+        sys.path.insert(0, os.path.join(TOOLS, "plotting"))
+        import plot_report  # noqa: E402  (matplotlib: Debian's, /usr/bin/python3)
+        self.plot_report = plot_report
+        tmp = tempfile.TemporaryDirectory()
+        self.addCleanup(tmp.cleanup)
+        self.folder = tmp.name
+        self.path = os.path.join(self.folder, "speed_command.json")
+
+    def draw(self, doc):
+        with open(self.path, "w") as f:
+            json.dump(doc, f)
+        return self.plot_report.draw_speed_command(self.path, self.folder)
+
+    def test_draws_the_pinned_runs(self):
+        entry = self.draw(make_speed_command())
+        png = os.path.join(self.folder, entry["file"])
+        self.assertEqual(entry["file"], "speed_command.png")
+        self.assertGreater(os.path.getsize(png), 1000)
+        self.assertIn("0.5 m/s from 0 s, then 0.8 m/s from 4 s", entry["caption"])
+
+    def test_malformed_experiment_names_the_file(self):
+        doc = make_speed_command()
+        del doc["runs"]["rhc_pinned_impact_nopush"]["pieces"][1]["step_speeds_mps"]
+        with self.assertRaises(files.InputError) as raised:
+            self.draw(doc)
+        self.assertIn(self.path, str(raised.exception))
+        doc = make_speed_command()
+        doc["runs"]["rhc_pinned_impact_nopush"]["pieces"][1]["step_end_times_s"].pop()
+        with self.assertRaises(files.InputError) as raised:
+            self.draw(doc)
+        self.assertIn("differ in length", str(raised.exception))
+        self.assertFalse(os.path.exists(os.path.join(self.folder, "speed_command.png")))
 
 
 class CommittedGaitLibraryTest(unittest.TestCase):

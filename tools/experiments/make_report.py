@@ -726,7 +726,7 @@ def build_report(results_path, study_path, figures_path, report_dir, job_started
         limits_section(results, limits),
         robustness_section.robustness_section(robust, manifest),
         gait_library_section.gait_library_section(node, manifest),
-        speed_command_section.speed_command_section(speed) if speed else None,
+        speed_command_section.speed_command_section(speed, manifest) if speed else None,
         experiments_section(results),
         pd_section(results),
         observations_section(results, limits, gaits),

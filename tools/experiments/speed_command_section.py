@@ -37,8 +37,13 @@ def steady_speeds(piece):
     return speeds[-2:]
 
 
-def speed_command_section(doc):
-    """The section's Markdown; doc is the experiment's JSON (a results.Node)."""
+# The figure's file in the manifest (plot_report.py draws it).
+FIGURE_FILE = "speed_command.png"
+
+
+def speed_command_section(doc, manifest=None):
+    """The section's Markdown; doc is the experiment's JSON (a results.Node),
+    manifest the figures' (figures.json, a results.Node) or None."""
     command = [pair.numbers() for pair in doc["speed_command"].items()]
     limit = doc["reach_limit_s"].num()
     tolerance = doc["tolerance"].num()
@@ -117,4 +122,8 @@ def speed_command_section(doc):
             f"`{label}` median {min(m for m, _ in v):.1f} … {max(m for m, _ in v):.1f}, p99 "
             f"{min(p for _, p in v):.0f} … {max(p for _, p in v):.0f}"
             for label, v in solve.items()) + ".", ""]
+    if manifest is not None and any(e["file"].string() == FIGURE_FILE
+                                    for e in manifest["figures"].items()):
+        lines += [f"Figure: `figures/{FIGURE_FILE}` (each step's mean speed against the "
+                  "command, pinned foot, without and with the push at the first change).", ""]
     return "\n".join(lines)

@@ -13,7 +13,9 @@ gait; for E1, E2, E3 (RHC, pinned foot) the stick diagram every 50 ms with the
 left thigh's phase portrait (Figs. 4, 6, 8) and the hip's and the centre of
 mass's position relative to the stance ankle, their velocities and xcop versus
 time (Figs. 5, 7: the manifest adds each one's range and velocity peaks); the RHC's
-and the PD's torques at 17 N*s; an animated GIF of E1.  Falls are marked.
+and the PD's torques at 17 N*s; an animated GIF of E1; with --robustness,
+--gait_library and --speed_command also the push map, the gait library and the
+speed command's step speeds.  Falls are marked.
 A bad flag or input: one line naming it, exit 2.
 """
 import concurrent.futures
@@ -465,6 +467,68 @@ def draw_gait_library(folder, out_dir):
             "gait_library": folder}
 
 
+SPEED_COMMAND_FIGURE = "speed_command.png"
+
+
+def draw_speed_command(path, out_dir):
+    """The speed command experiment (tools/experiments/speed_command.py):
+    each step's mean speed against its end time and the command, for every
+    setting on the pinned foot with the default (impact) switch, without a
+    push and with the push at the first change; returns its manifest entry."""
+    doc = files.read_json(path)
+    for key in ("runs", "speed_command", "tolerance"):
+        if key not in doc:
+            raise files.InputError(f"{path}: missing '{key}'")
+    try:
+        command = [(float(t), float(v)) for t, v in doc["speed_command"]]
+        duration = float(doc["duration_s"])
+        runs = [r for r in doc["runs"].values()
+                if r["contact"] == "pinned" and r["switch"] == "impact"]
+        for r in runs:
+            for piece in r["pieces"]:
+                if len(piece["step_end_times_s"]) != len(piece["step_speeds_mps"]):
+                    raise ValueError("step_end_times_s and step_speeds_mps differ in length")
+    except (KeyError, TypeError, ValueError, AttributeError) as e:
+        raise files.InputError(f"{path}: not a speed command experiment ({e})")
+    first_change = command[1][0] if len(command) > 1 else None
+    panels = [("no push", [r for r in runs if r["push_time_s"] is None]),
+              (f"40 N·s push at {first_change:g} s" if first_change is not None else "push",
+               [r for r in runs if r["push_time_s"] is not None and
+                first_change is not None and abs(r["push_time_s"] - first_change) < 1e-9])]
+    fig, axes = plt.subplots(1, 2, figsize=(13, 4.2), sharey=True)
+    for ax, (title, chosen) in zip(axes, panels):
+        ts = [t for t, _ in command] + [duration]
+        for (t0, v), t1 in zip(command, ts[1:]):
+            ax.plot([t0, t1], [v, v], color="black", linewidth=1.2)
+            ax.fill_between([t0, t1], v * (1 - doc["tolerance"]), v * (1 + doc["tolerance"]),
+                            color="0.85", linewidth=0)
+        for i, run in enumerate(chosen):
+            times, speeds = [], []
+            for piece in run["pieces"]:
+                times += piece["step_end_times_s"]
+                speeds += piece["step_speeds_mps"]
+            label = run["controller"] + (f" (falls at {run['fall_time_s']:.2f} s)"
+                                         if run["fell"] else "")
+            ax.plot(times, speeds, "o-", markersize=3, color=f"C{i}", label=label)
+        ax.set_xlim(0, duration)
+        ax.set_xlabel("time (s)")
+        ax.set_title(f"pinned foot, switch at the impact, {title}")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, loc="upper left")
+    axes[0].set_ylabel("step's mean speed (m/s)")
+    fig.tight_layout()
+    biped_plot.save_figure_atomically(fig, os.path.join(out_dir, SPEED_COMMAND_FIGURE), DPI)
+    plt.close(fig)
+    text = ", then ".join(f"{v:g} m/s from {t:g} s" for t, v in command)
+    caption = (f"The speed command ({text}; black, with the "
+               f"±{100 * doc['tolerance']:g} % band in grey): each step's mean speed (hip x "
+               "from impact to impact over the step's time) at the step's end, per setting, "
+               "pinned foot, the reference switched at the impact; left undisturbed, right "
+               "with the 40 N·s push at the first change.")
+    return {"file": SPEED_COMMAND_FIGURE, "paper_figure": "Speed command", "caption": caption,
+            "speed_command": path}
+
+
 def check_results(path, results):
     """The entries the figures need, or an InputError naming the first gap."""
     for key in ("gaits", "runs"):
@@ -491,6 +555,9 @@ def main():
     parser.add_argument("--gait_library", default="",
                         help="a gait library's folder (index.csv): its figure too (empty: "
                              "none)")
+    parser.add_argument("--speed_command", default="",
+                        help="the speed command experiment's JSON: its figure too (empty: "
+                             "none)")
     a = parser.parse_args()
     cli.at_least_one("jobs", a.jobs)
     started = time.monotonic()
@@ -509,7 +576,9 @@ def main():
             for spec, future in zip(FIGURE_SPECS, futures):
                 entries.append(future.result())
                 print(f"plot_report: wrote {os.path.join(a.out_dir, spec[0])}", file=sys.stderr)
-            for future in (robustness_future, library_future):
+            speed_future = (pool.submit(draw_speed_command, a.speed_command, a.out_dir)
+                            if a.speed_command else None)
+            for future in (robustness_future, library_future, speed_future):
                 if future:
                     entries.append(future.result())
                     print(f"plot_report: wrote {os.path.join(a.out_dir, entries[-1]['file'])}",

@@ -32,14 +32,14 @@ echo "== Gaits and experiments ($jobs parallel simulations)" >&2
 echo "== The PD study ($(elapsed) s so far)" >&2
 "$python" tools/experiments/pd_study.py --jobs="$jobs" --build_dir=build \
   --results=report/results.json --out=report/pd_study.json
-echo "== Figures ($(elapsed) s so far)" >&2
-"$python" tools/plotting/plot_report.py --jobs="$jobs" --results=report/results.json \
-  --runs_dir="$runs_dir/runs" --out_dir=report/figures --robustness=report/robustness.json \
-  --gait_library=report/gait_library
 echo "== The speed command ($(elapsed) s so far)" >&2
 "$python" tools/experiments/speed_command.py --jobs="$jobs" --build_dir=build \
   --gait_library=data/gait_library --runs_dir="$runs_dir/speed_command" \
   --out=report/speed_command.json
+echo "== Figures ($(elapsed) s so far)" >&2
+"$python" tools/plotting/plot_report.py --jobs="$jobs" --results=report/results.json \
+  --runs_dir="$runs_dir/runs" --out_dir=report/figures --robustness=report/robustness.json \
+  --gait_library=report/gait_library --speed_command=report/speed_command.json
 echo "== Report ($(elapsed) s so far)" >&2
 "$python" tools/experiments/make_report.py --results=report/results.json \
   --pd_study=report/pd_study.json --figures=report/figures/figures.json \
