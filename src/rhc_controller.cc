@@ -125,7 +125,7 @@ RhcController::RhcController(const BipedModel& model, const Gait& gait,
   const double tc = options_.horizon_s;
   AddIntervalBlock();
   if (options_.endpoint == RhcOptions::Endpoint::kCostToGo) {
-    ComputeCostToGo(gait);
+    ComputeCostToGo(gait, &construction_error_);
     p.problem.AddResidualBlock(CostToGoEndpoint::Create(tc, &p.constants, &p.cost_to_go),
                                nullptr, p.q1.data());
   } else {
@@ -177,7 +177,7 @@ void RhcController::AddIntervalBlock() {
                                                 p.q1.data(), p.u0.data());
 }
 
-void RhcController::ComputeCostToGo(const Gait& gait) {
+bool RhcController::ComputeCostToGo(const Gait& gait, std::string* why) {
   CostToGoOptions o;
   o.step_s = options_.horizon_s;
   o.wu = options_.wu;
@@ -195,20 +195,33 @@ void RhcController::ComputeCostToGo(const Gait& gait) {
   o.q_max = options_.state_bounds.q_max;
   const auto start = std::chrono::steady_clock::now();
   auto cost_to_go = std::make_unique<CostToGo>();
-  std::string why;
-  CHECK(CostToGo::Compute(model_, gait, o, cost_to_go.get(), &why)) << why;
+  if (!CostToGo::Compute(model_, gait, o, cost_to_go.get(), why)) {
+    *why = "the gait's cost-to-go cannot be computed: " + *why;
+    return false;
+  }
   cost_to_go_seconds_ =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   cost_to_go_ = std::move(cost_to_go);
   problem_->cost_to_go.sqrt_discount =
       o.discounted ? std::sqrt(std::pow(options_.epsilon, options_.horizon_s)) : 1.0;
+  return true;
 }
 
 bool RhcController::SetReference(const Gait& gait, double vd_mps) {
-  reference_ = GaitReference(model_, gait);
-  const bool new_vd = vd_mps != options_.vd_mps;
+  CHECK(ok()) << construction_error_;
+  const double old_vd = options_.vd_mps;
+  const bool new_vd = vd_mps != old_vd;
   options_.vd_mps = vd_mps;
-  if (cost_to_go_ != nullptr) ComputeCostToGo(gait);
+  if (cost_to_go_ != nullptr) {
+    std::string why;
+    if (!ComputeCostToGo(gait, &why)) {
+      // Nothing changes: the reference, vd and the expansion stay the old.
+      LOG(ERROR) << why;
+      options_.vd_mps = old_vd;
+      return false;
+    }
+  }
+  reference_ = GaitReference(model_, gait);
   if (new_vd) {
     // The speed term of the Lagrangian (eq. 16) holds vd by value: a new
     // interval block with the new vd (same penalties, constants and
@@ -231,6 +244,7 @@ Eigen::Matrix<double, 2 * kNumJoints, 1> RhcController::last_reference() const {
 }
 
 Vec5<double> RhcController::Compute(const ControllerInput& in) {
+  CHECK(ok()) << construction_error_;
   Problem& p = *problem_;
   // The reference: t' by the hip's position from the stance ankle, and the
   // gait a horizon later.

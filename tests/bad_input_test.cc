@@ -186,6 +186,8 @@ TEST_P(BadInputTest, ExitsWithOneLineNamingItAndLeavesTheOutputsAlone) {
   }
 }
 
+const std::string kExperimentGait =
+    "--gait=" + std::string(BIPED_SOURCE_DIR) + "/data/gait_vd0.5_experiment.csv";
 const std::string kPaperFlags = "--flagfile=" + std::string(BIPED_SOURCE_DIR) +
                                 "/data/paper_gait.flags";
 const std::string kLongName(250, 'a');  // fits NAME_MAX (255) with ".csv"
@@ -377,6 +379,16 @@ INSTANTIATE_TEST_SUITE_P(
                      2, "--rhc_max_iterations: must be in"},
         BadInputCase{"simulate", "--gait={gait} {outputs} --rhc_setting=magic --controller=rhc", 2,
                      "--rhc_setting: unknown setting"},
+        BadInputCase{"simulate", "--gait={gait} {outputs} --controller=rhc --rhc_cost_to_go_second_order",
+                     2,
+                     "--rhc_cost_to_go_second_order: needs --rhc_setting=cost_to_go"},
+        // The expansion does not exist for these options (DDP's terms without the
+        // gait's equalities: a torque Hessian that is not positive definite).
+        BadInputCase{"simulate", kExperimentGait + " {outputs} --controller=rhc --rhc_setting=cost_to_go "
+                     "--rhc_cost_to_go_second_order --rhc_cost_to_go_final_posture_fixed=false "
+                     "--rhc_cost_to_go_ankle_torque_fixed=false "
+                     "--rhc_cost_to_go_active_boxes_held=false", 2,
+                     "--rhc_setting: the gait's cost-to-go cannot be computed"},
         BadInputCase{"simulate", "--gait={gait} {outputs} --no_such_flag=1", 2,
                      "unknown flag --no_such_flag"},
         // issue: 1e-12 and 1e-300 overflowed the step count and ran 10 ms steps.

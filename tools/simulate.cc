@@ -390,7 +390,9 @@ std::unique_ptr<Controller> MakeController(const std::string& name, const Gait& 
       tools::FlagError("rhc_" + error->field, error->message);
     }
     static const BipedModel controller_model;  // Table 1: the controller's model
-    return std::make_unique<RhcController>(controller_model, gait, options);
+    auto rhc = std::make_unique<RhcController>(controller_model, gait, options);
+    if (!rhc->ok()) tools::FlagError("rhc_setting", rhc->construction_error());
+    return rhc;
   }
   tools::FlagError("controller", "unknown controller '" + name + "'");
 }

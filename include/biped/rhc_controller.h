@@ -99,8 +99,13 @@ struct RhcOptions {
 
 class RhcController : public Controller {
  public:
-  // The options must be valid (Validate(); CHECK).
+  // The options must be valid (Validate(); CHECK).  With the cost-to-go
+  // endpoint the expansion may not exist for the gait and options (e.g. a
+  // torque Hessian that is not positive definite): then ok() is false,
+  // construction_error() says why, and the controller must not be used.
   RhcController(const BipedModel& model, const Gait& gait, const RhcOptions& options);
+  bool ok() const { return construction_error_.empty(); }
+  const std::string& construction_error() const { return construction_error_; }
   ~RhcController() override;
 
   std::string name() const override { return "rhc"; }
@@ -108,7 +113,8 @@ class RhcController : public Controller {
   void WriteSummaryFields(JsonWriter* json) const override;
   // The nearest-state reference becomes `gait`'s and the Lagrangian's speed
   // target vd_mps (RhcOptions::vd_mps); the warm start and the penalties'
-  // multipliers carry over.
+  // multipliers carry over.  False (nothing changed, the reason logged) if
+  // the cost-to-go endpoint cannot be computed for `gait`.
   bool SetReference(const Gait& gait, double vd_mps) override;
 
   // Diagnostics of the last solve.
@@ -131,7 +137,8 @@ class RhcController : public Controller {
  private:
   struct Problem;  // the residual blocks, their penalties and constants
   void AddIntervalBlock();  // eq. 30's interval, with options_.vd_mps
-  void ComputeCostToGo(const Gait& gait);  // cost_to_go_ from options_ (CHECK)
+  // cost_to_go_ from options_; false (cost_to_go_ unchanged) with the reason.
+  bool ComputeCostToGo(const Gait& gait, std::string* why);
 
   const BipedModel& model_;
   RhcOptions options_;
@@ -140,6 +147,7 @@ class RhcController : public Controller {
   std::unique_ptr<Problem> problem_;
   std::unique_ptr<CostToGo> cost_to_go_;
   double cost_to_go_seconds_ = 0.0;
+  std::string construction_error_;
   double last_defect_ = 0.0;
   double max_defect_ = 0.0;
   int solves_ = 0;
