@@ -185,12 +185,7 @@ bool RhcController::ComputeCostToGo(const Gait& gait, std::string* why) {
   o.wr = options_.wr;
   o.epsilon = options_.epsilon;
   o.vd_mps = options_.vd_mps;
-  o.discounted = options_.cost_to_go_discounted;
-  o.final_posture_fixed = options_.cost_to_go_final_posture_fixed;
-  o.ankle_torque_fixed = options_.cost_to_go_ankle_torque_fixed;
-  o.active_boxes_held = options_.cost_to_go_active_boxes_held;
-  o.stage_gradient = options_.cost_to_go_stage_gradient;
-  o.second_order = options_.cost_to_go_second_order;
+  static_cast<CostToGoExpansion&>(o) = options_.cost_to_go;
   o.q_min = options_.state_bounds.q_min;
   o.q_max = options_.state_bounds.q_max;
   const auto start = std::chrono::steady_clock::now();
@@ -325,15 +320,15 @@ void RhcController::WriteSummaryFields(JsonWriter* json) const {
   json->Key("rhc_horizon_s").Value(options_.horizon_s);
   if (cost_to_go_ != nullptr) {
     json->Key("rhc_endpoint").Value("cost_to_go");
-    json->Key("rhc_cost_to_go_discounted").Value(options_.cost_to_go_discounted);
+    json->Key("rhc_cost_to_go_discounted").Value(options_.cost_to_go.discounted);
     json->Key("rhc_cost_to_go_linear_term").Value(options_.cost_to_go_linear_term);
     json->Key("rhc_cost_to_go_final_posture_fixed")
-        .Value(options_.cost_to_go_final_posture_fixed);
-    json->Key("rhc_cost_to_go_ankle_torque_fixed").Value(options_.cost_to_go_ankle_torque_fixed);
-    json->Key("rhc_cost_to_go_active_boxes_held").Value(options_.cost_to_go_active_boxes_held);
+        .Value(options_.cost_to_go.final_posture_fixed);
+    json->Key("rhc_cost_to_go_ankle_torque_fixed").Value(options_.cost_to_go.ankle_torque_fixed);
+    json->Key("rhc_cost_to_go_active_boxes_held").Value(options_.cost_to_go.active_boxes_held);
     json->Key("rhc_cost_to_go_held_rows").Value(cost_to_go_->held_rows());
-    json->Key("rhc_cost_to_go_stage_gradient").Value(options_.cost_to_go_stage_gradient);
-    if (options_.cost_to_go_second_order) {
+    json->Key("rhc_cost_to_go_stage_gradient").Value(options_.cost_to_go.stage_gradient);
+    if (options_.cost_to_go.second_order) {
       json->Key("rhc_cost_to_go_second_order").Value(true);
       json->Key("rhc_cost_to_go_regularized_steps").Value(cost_to_go_->regularized_steps());
       json->Key("rhc_cost_to_go_max_regularization").Value(cost_to_go_->max_regularization());

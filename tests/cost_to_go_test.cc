@@ -314,7 +314,7 @@ TEST(CostToGoFunctorsTest, EndpointIsTheDiscountedExpansion) {
 // inactive) and nodes before the stance knee reaches its bound.
 TEST(CostToGoControllerTest, RhcStepIsTheLqPolicy) {
   RhcOptions options = RhcOptions::CostToGoSetting();
-  options.cost_to_go_ankle_torque_fixed = false;
+  options.cost_to_go.ankle_torque_fixed = false;
   for (const int node : {5, 20, 40}) {
     RhcController rhc(Model(), ExperimentGait(), options);
     const CostToGoNode& n = rhc.cost_to_go()->nodes()[node - 1];
@@ -479,8 +479,8 @@ TEST(CostToGoSecondOrderTest, RollOutIsThePolicyOnTheNonlinearModel) {
 // active, neither gain matches the RHC's: both 0.20 off of 0.45 N*m.)
 TEST(CostToGoSecondOrderTest, RhcGainIsTheDdpPolicy) {
   RhcOptions options = RhcOptions::CostToGoSetting();
-  options.cost_to_go_ankle_torque_fixed = false;
-  options.cost_to_go_second_order = true;
+  options.cost_to_go.ankle_torque_fixed = false;
+  options.cost_to_go.second_order = true;
   CostToGoOptions gn_options;
   gn_options.ankle_torque_fixed = false;
   const CostToGo gn = Compute(gn_options);

@@ -348,13 +348,13 @@ std::unique_ptr<Controller> MakeController(const std::string& name, const Gait& 
       options = RhcOptions::PaperLiteral();
     } else if (FLAGS_rhc_setting == "cost_to_go") {
       options = RhcOptions::CostToGoSetting();
-      options.cost_to_go_discounted = FLAGS_rhc_cost_to_go_discounted;
+      options.cost_to_go.discounted = FLAGS_rhc_cost_to_go_discounted;
       options.cost_to_go_linear_term = FLAGS_rhc_cost_to_go_linear_term;
-      options.cost_to_go_final_posture_fixed = FLAGS_rhc_cost_to_go_final_posture_fixed;
-      options.cost_to_go_ankle_torque_fixed = FLAGS_rhc_cost_to_go_ankle_torque_fixed;
-      options.cost_to_go_active_boxes_held = FLAGS_rhc_cost_to_go_active_boxes_held;
-      options.cost_to_go_stage_gradient = FLAGS_rhc_cost_to_go_stage_gradient;
-      options.cost_to_go_second_order = FLAGS_rhc_cost_to_go_second_order;
+      options.cost_to_go.final_posture_fixed = FLAGS_rhc_cost_to_go_final_posture_fixed;
+      options.cost_to_go.ankle_torque_fixed = FLAGS_rhc_cost_to_go_ankle_torque_fixed;
+      options.cost_to_go.active_boxes_held = FLAGS_rhc_cost_to_go_active_boxes_held;
+      options.cost_to_go.stage_gradient = FLAGS_rhc_cost_to_go_stage_gradient;
+      options.cost_to_go.second_order = FLAGS_rhc_cost_to_go_second_order;
       if (FLAGS_rhc_cost_to_go_gait_torque_box) options.torque_bounds = TorqueBounds::Gait();
     } else if (FLAGS_rhc_setting != "working") {
       tools::FlagError("rhc_setting", "unknown setting '" + FLAGS_rhc_setting +

@@ -87,12 +87,9 @@ using Mat10 = Eigen::Matrix<double, 10, 10>;
 using Mat10x5 = Eigen::Matrix<double, 10, 5>;
 using Mat5x10 = Eigen::Matrix<double, 5, 10>;
 
-struct CostToGoOptions {
-  double step_s = 0.01;  // the controller's Tc
-  // eq. 16's weights and discount (Table 2), vd the speed target.
-  double wu = 1e-4, wv = 1e2, wr = 1e-6;
-  double epsilon = 0.36787944117144233;
-  double vd_mps = 0.5;
+// What the expansion holds and keeps (the RHC's options carry the same
+// struct: RhcOptions::cost_to_go).
+struct CostToGoExpansion {
   bool discounted = true;  // false: gamma = 1 (a diagnostic)
   // eq. 20 of the gait's problem: the stride ends at the posture qf = q(N).
   // True: the expansion is the cost-to-go of J1 under that constraint (the
@@ -105,11 +102,8 @@ struct CostToGoOptions {
   // The joints the gait holds at a bound of Table 2's q box (eq. 22: the
   // stance knee straight at q2 = 0 for the stride's second half) are held
   // there in the expansion too, at every step whose next node has them
-  // within active_tolerance_rad of the bound (false: free).
+  // within CostToGoOptions::active_tolerance_rad of the bound (false: free).
   bool active_boxes_held = true;
-  Vec5<double> q_min = StateBounds().q_min;
-  Vec5<double> q_max = StateBounds().q_max;
-  double active_tolerance_rad = 1e-6;
   // The running cost's first-order terms in the recursion: true, J1's; false,
   // dropped (the gait a stationary point of its problem's Lagrangian, whose
   // gradient vanishes at the optimum: the multipliers of the constraints the
@@ -118,6 +112,17 @@ struct CostToGoOptions {
   // DDP's second-order terms of the dynamics in the recursion (see above);
   // false: Gauss-Newton.
   bool second_order = false;
+};
+
+struct CostToGoOptions : CostToGoExpansion {
+  double step_s = 0.01;  // the controller's Tc
+  // eq. 16's weights and discount (Table 2), vd the speed target.
+  double wu = 1e-4, wv = 1e2, wr = 1e-6;
+  double epsilon = 0.36787944117144233;
+  double vd_mps = 0.5;
+  Vec5<double> q_min = StateBounds().q_min;
+  Vec5<double> q_max = StateBounds().q_max;
+  double active_tolerance_rad = 1e-6;
   double tolerance = 1e-10;
   int max_strides = 1000;
   double eigenvalue_floor = 1e-12;

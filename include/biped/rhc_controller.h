@@ -55,26 +55,12 @@ struct RhcOptions {
   Endpoint endpoint = Endpoint::kDiagonal;
   // The cost-to-go setting: Tc = 10 ms (§4's) and the cost-to-go endpoint.
   static RhcOptions CostToGoSetting();
-  // The cost-to-go's recursion undiscounted (a diagnostic; eps^Tc stays on the
-  // endpoint only if discounted).
-  bool cost_to_go_discounted = true;
+  // What the cost-to-go's expansion holds (cost_to_go.h; undiscounted, eps^Tc
+  // is off the endpoint too).
+  CostToGoExpansion cost_to_go;
   // The expansion's linear term g (true: V as computed; false: g = 0, the
   // gait the minimizer of V at every phase).
   bool cost_to_go_linear_term = true;
-  // The cost-to-go under eq. 20 (the stride ends at the gait's qf) or of J1
-  // alone (CostToGoOptions::final_posture_fixed).
-  bool cost_to_go_final_posture_fixed = true;
-  // The cost-to-go with the ankle's torque at the gait's (Table 2's u1 = 0)
-  // or free (CostToGoOptions::ankle_torque_fixed).
-  bool cost_to_go_ankle_torque_fixed = true;
-  // The gait's active q boxes held in the expansion (CostToGoOptions::
-  // active_boxes_held).
-  bool cost_to_go_active_boxes_held = true;
-  // J1's first-order terms in the recursion (CostToGoOptions::stage_gradient).
-  bool cost_to_go_stage_gradient = true;
-  // DDP's second-order terms of the dynamics in the recursion
-  // (CostToGoOptions::second_order; false: Gauss-Newton).
-  bool cost_to_go_second_order = false;
 
   // The Lagrangian of eq. 16, as in the gait optimization (Table 2).
   double wu = 1e-4, wv = 1e2, wr = 1e-6;
