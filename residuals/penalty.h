@@ -11,6 +11,16 @@
 // inequality rows) and may raise rho (continuation); the RHC updates once per
 // control step.
 //
+// A Gauss-Newton model does not see an inequality row that is inactive at
+// the current point; a step that crosses it is rejected, often far from the
+// point (the swing foot's height: README, "Speed").  Penalty can therefore
+// track its rows' shifted values c + lambda / rho at the current point (the
+// last Jacobian evaluation) and at Ceres' candidate (the last value-only
+// evaluation), and hold the rows a rejected candidate crossed: a held row is
+// not clipped at 0 (an equality's residual, so the model carries its
+// linearization) until the owner releases it (GaitProblemOptions::
+// hold_crossed_rows).
+//
 // Penalty holds rho and lambda of one block; Penalized<C> is the residual
 // functor that applies it to a constraint functor C, the only place where a
 // constraint becomes a penalty.  The functor reads its Penalty through a
@@ -70,18 +80,60 @@ class Penalty {
   void Apply(const T* c, T* residual) const {
     for (int r = 0; r < num_rows(); ++r) {
       T shifted = c[r] + lambda_[r] / rho_;
-      if (IsInequalityRow() && shifted < 0.0) shifted = T(0.0);
+      if (tracking_) Record(shifted, r);
+      if (IsInequalityRow() && shifted < 0.0 && !(held_.size() && held_[r])) shifted = T(0.0);
       residual[r] = sqrt_rho_ * shifted;
     }
   }
 
+  // Starts (or stops) recording the rows at the point and the candidate; an
+  // equality block has nothing to cross.  Stopping releases every row.
+  void TrackCrossings(bool on) {
+    tracking_ = on && IsInequalityRow();
+    at_point_.assign(tracking_ ? num_rows() : 0, 0.0);
+    at_candidate_.assign(tracking_ ? num_rows() : 0, 0.0);
+    held_.clear();
+  }
+
+  // Holds the rows inactive at the point and active at the candidate (only
+  // those); returns whether there are any.
+  bool HoldCrossedRows() {
+    held_.clear();
+    if (!tracking_) return false;
+    for (int r = 0; r < num_rows(); ++r) {
+      if (at_point_[r] < 0.0 && at_candidate_[r] > 0.0) {
+        if (held_.empty()) held_.assign(num_rows(), 0);
+        held_[r] = 1;
+      }
+    }
+    return !held_.empty();
+  }
+
+  void ReleaseRows() { held_.clear(); }
+
  private:
   bool IsInequalityRow() const { return kind_ != ConstraintKind::kEquality; }
+
+  // Ceres evaluates a candidate's cost in doubles and a point's Jacobian in
+  // Jets.
+  template <typename T>
+  void Record(const T& shifted, int r) const {
+    if constexpr (std::is_same_v<T, double>) {
+      at_candidate_[r] = shifted;
+    } else {
+      at_point_[r] = shifted.a;
+    }
+  }
 
   ConstraintKind kind_;
   double rho_ = 1.0;
   double sqrt_rho_ = 1.0;
   std::vector<double> lambda_;
+  bool tracking_ = false;
+  // Written by Apply during a solve: one block's rows, evaluated by one
+  // thread at a time.
+  mutable std::vector<double> at_point_, at_candidate_;
+  std::vector<char> held_;  // empty: none held
 };
 
 // r = the penalty of C's rows (above).  Parameters: C's.  Residuals:

@@ -496,6 +496,89 @@ class StopWhenFeasible : public ceres::IterationCallback {
 
 }  // namespace
 
+namespace {
+
+// Ends a Ceres solve at a rejected step whose candidate crossed inequality
+// rows, holding them (Penalty::HoldCrossedRows).
+class StopAtCrossing : public ceres::IterationCallback {
+ public:
+  explicit StopAtCrossing(std::vector<Penalty>* penalties) : penalties_(penalties) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
+    if (summary.iteration == 0 || summary.step_is_successful) return ceres::SOLVER_CONTINUE;
+    for (Penalty& penalty : *penalties_) crossed_ = penalty.HoldCrossedRows() || crossed_;
+    radius_ = summary.trust_region_radius;
+    return crossed_ ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
+  }
+  bool crossed() const { return crossed_; }
+  double radius() const { return radius_; }
+
+ private:
+  std::vector<Penalty>* penalties_;
+  bool crossed_ = false;
+  double radius_ = 0.0;
+};
+
+// Appends a solve's iterations (without its iteration 0, the previous one's
+// last) and times to *total.
+void Accumulate(const ceres::Solver::Summary& part, ceres::Solver::Summary* total) {
+  const bool first = total->iterations.empty();
+  total->iterations.insert(total->iterations.end(), part.iterations.begin() + (first ? 0 : 1),
+                           part.iterations.end());
+  total->preprocessor_time_in_seconds += part.preprocessor_time_in_seconds;
+  total->minimizer_time_in_seconds += part.minimizer_time_in_seconds;
+  total->postprocessor_time_in_seconds += part.postprocessor_time_in_seconds;
+  total->total_time_in_seconds += part.total_time_in_seconds;
+  total->linear_solver_time_in_seconds += part.linear_solver_time_in_seconds;
+  total->residual_evaluation_time_in_seconds += part.residual_evaluation_time_in_seconds;
+  total->jacobian_evaluation_time_in_seconds += part.jacobian_evaluation_time_in_seconds;
+  total->num_successful_steps += part.num_successful_steps;
+  total->num_unsuccessful_steps += part.num_unsuccessful_steps;
+  total->num_residual_evaluations += part.num_residual_evaluations;
+  total->num_jacobian_evaluations += part.num_jacobian_evaluations;
+  total->num_linear_solves += part.num_linear_solves;
+  total->termination_type = part.termination_type;
+  total->message = part.message;
+  total->initial_cost = first ? part.initial_cost : total->initial_cost;
+  total->final_cost = part.final_cost;
+}
+
+}  // namespace
+
+void GaitProblem::SolveStage(const ceres::Solver::Options& options,
+                             ceres::Solver::Summary* summary) {
+  if (!options_.hold_crossed_rows) {
+    ceres::Solve(options, problem_.get(), summary);
+    return;
+  }
+  for (Penalty& penalty : blocks_->penalties) penalty.TrackCrossings(true);
+  *summary = ceres::Solver::Summary();
+  ceres::Solver::Options o = options;
+  int left = options.max_num_iterations;
+  while (left > 0) {
+    StopAtCrossing stop(&blocks_->penalties);
+    o.callbacks = options.callbacks;
+    o.callbacks.push_back(&stop);
+    o.max_num_iterations = left;
+    ceres::Solver::Summary part;
+    ceres::Solve(o, problem_.get(), &part);
+    Accumulate(part, summary);
+    left -= static_cast<int>(part.iterations.size()) - 1;
+    if (!stop.crossed() || left <= 0 || !part.IsSolutionUsable()) break;
+    // One step with the crossed rows held, from the radius of the rejection.
+    o.callbacks = options.callbacks;
+    o.max_num_iterations = 1;
+    o.initial_trust_region_radius = stop.radius();
+    ceres::Solver::Summary held;
+    ceres::Solve(o, problem_.get(), &held);
+    Accumulate(held, summary);
+    left -= static_cast<int>(held.iterations.size()) - 1;
+    for (Penalty& penalty : blocks_->penalties) penalty.ReleaseRows();
+    o.initial_trust_region_radius = held.iterations.back().trust_region_radius;
+    if (!held.IsSolutionUsable()) break;
+  }
+  for (Penalty& penalty : blocks_->penalties) penalty.TrackCrossings(false);
+}
+
 GaitSolveResult GaitProblem::Solve(const std::function<void(const StageReport&)>& on_stage) {
   const auto start = std::chrono::steady_clock::now();
   GaitSolveResult result;
@@ -520,7 +603,7 @@ GaitSolveResult GaitProblem::Solve(const std::function<void(const StageReport&)>
     StageReport report;
     report.stage = stage;
     report.rho = rho_;
-    ceres::Solve(solver_options, problem_.get(), &report.summary);
+    SolveStage(solver_options, &report.summary);
     report.violations = Violations();
     report.cost_j1 = CostJ1();
     result.total_iterations += static_cast<int>(report.summary.iterations.size()) - 1;

@@ -40,6 +40,29 @@ TEST(GaitProblemTest, SolvesThePaperProblemFromTheInterpolation) {
   EXPECT_NEAR(problem.StepLength() / problem.duration_s(), 0.5, 0.05);
 }
 
+// Holding the inequality rows a rejected step crossed (hold_crossed_rows)
+// reaches the default solve's optimum on the paper's problem in fewer
+// iterations (measured 249 against 356; README, "Speed").
+TEST(GaitProblemTest, HoldingCrossedRowsReachesTheSameOptimumInFewerIterations) {
+  const BipedModel model;
+  GaitProblem plain(model, GaitProblemOptions());
+  const GaitSolveResult plain_result = plain.Solve();
+  ASSERT_TRUE(plain_result.converged);
+  GaitProblemOptions o;
+  o.hold_crossed_rows = true;
+  GaitProblem held(model, o);
+  const GaitSolveResult result = held.Solve();
+  ExpectSolvedToTolerances(held, result);
+  EXPECT_NEAR(held.CostJ1(), plain.CostJ1(), 1e-8 * plain.CostJ1());
+  EXPECT_LT(result.total_iterations, plain_result.total_iterations);
+  int stage_iterations = 0;
+  for (const StageReport& stage : result.stages) {
+    stage_iterations += static_cast<int>(stage.summary.iterations.size()) - 1;
+  }
+  EXPECT_EQ(stage_iterations, result.total_iterations);
+  testing::ExpectGaitObeysTheModel(held.ToGait(), o.qf, 0.05);
+}
+
 // A guess from a gait on the same grid is that gait's variables (the
 // interpolant passes through the nodes; eq. 13 gives back the ghost node), and
 // from a coarser grid the solve converges (README, "Robustness").

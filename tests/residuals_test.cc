@@ -729,5 +729,41 @@ TEST(ResidualsTest, PenaltyIsTheAugmentedLagrangian) {
   EXPECT_NEAR(r, std::sqrt(7.0) * 0.2, 1e-15);
 }
 
+// A row inactive at the point (a Jet evaluation) and active at the candidate
+// (a double evaluation) is held: its residual goes on below 0 as an
+// equality's would, with the equality's derivative, until released; the other
+// rows are clipped as before.
+TEST(ResidualsTest, PenaltyHoldsTheRowsARejectedCandidateCrossed) {
+  using J = ceres::Jet<double, 1>;
+  Penalty penalty(ConstraintKind::kLowerBound, 3, 4.0);
+  double r[3];
+  penalty.TrackCrossings(true);
+  J c_point[3] = {J(-0.5, 0), J(-0.2, 0), J(0.1, 0)}, r_point[3];
+  for (J& c : c_point) c.v[0] = 1.0;
+  penalty.Apply(c_point, r_point);  // the point: rows 0, 1 inactive, row 2 active
+  const double c_candidate[3] = {-0.1, 0.3, 0.4};
+  penalty.Apply(c_candidate, r);  // the candidate crossed row 1 only
+  EXPECT_FALSE((Penalty(ConstraintKind::kLowerBound, 3).HoldCrossedRows()));  // not tracking
+  ASSERT_TRUE(penalty.HoldCrossedRows());
+  penalty.Apply(c_point, r_point);
+  EXPECT_EQ(r_point[0].a, 0.0);
+  EXPECT_EQ(r_point[0].v[0], 0.0);
+  EXPECT_DOUBLE_EQ(r_point[1].a, 2.0 * -0.2);  // held: sqrt(rho) c below 0
+  EXPECT_DOUBLE_EQ(r_point[1].v[0], 2.0);
+  EXPECT_DOUBLE_EQ(r_point[2].a, 2.0 * 0.1);
+  penalty.ReleaseRows();
+  penalty.Apply(c_point, r_point);
+  EXPECT_EQ(r_point[1].a, 0.0);
+  EXPECT_EQ(r_point[1].v[0], 0.0);
+  // A candidate that crosses nothing holds nothing; an equality block never
+  // tracks.
+  const double c_inside[3] = {-0.1, -0.1, 0.2};
+  penalty.Apply(c_inside, r);
+  EXPECT_FALSE(penalty.HoldCrossedRows());
+  Penalty equality(ConstraintKind::kEquality, 1, 4.0);
+  equality.TrackCrossings(true);
+  EXPECT_FALSE(equality.HoldCrossedRows());
+}
+
 }  // namespace
 }  // namespace biped

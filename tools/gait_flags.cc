@@ -70,6 +70,10 @@ DEFINE_int32(loose_stages, 0,
 DEFINE_double(loose_function_tolerance, 1e-6,
               "relative cost change that ends one of the first --loose_stages stages, in "
               "[1e-12, 1) (the later stages': 1e-12)");
+DEFINE_bool(hold_crossed_rows, false,
+            "a rejected step that crossed inactive inequality rows ends the Ceres solve; "
+            "the rows are held as equalities for one step, then released (fewer iterations "
+            "on the paper's problem, other optima at high speed)");
 DEFINE_double(rho_growth, 10.0, "factor on a penalty weight whose family stalls (> 1)");
 DEFINE_string(linear_solver, "sparse_schur",
               "Ceres linear solver: sparse_schur, sparse_normal_cholesky, dense_schur, "
@@ -155,6 +159,7 @@ GaitProblemOptions GaitOptionsFromFlags(const BipedModel& model) {
   o.dynamics_by_chain_rule = FLAGS_dynamics_by_chain_rule;
   o.loose_stages = FLAGS_loose_stages;
   o.loose_function_tolerance = FLAGS_loose_function_tolerance;
+  o.hold_crossed_rows = FLAGS_hold_crossed_rows;
   o.num_threads = FLAGS_num_threads;
   if (!ceres::StringToLinearSolverType(FLAGS_linear_solver, &o.linear_solver)) {
     FlagError("linear_solver", "unknown solver '" + FLAGS_linear_solver + "'");

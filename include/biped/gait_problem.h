@@ -105,6 +105,18 @@ struct GaitProblemOptions {
   // "Speed").  Off by default: the committed gaits are the tight stages'.
   int loose_stages = 0;
   double loose_function_tolerance = 1e-6;
+  // Gauss-Newton's model omits an inequality row that is inactive at the
+  // current point, so a step that crosses one (the swing foot's height, for
+  // the most part) is rejected, the trust region shrinks a thousandfold and
+  // grows back, again and again.  With this on, a rejected step that crossed
+  // rows ends the Ceres solve; the crossed rows are held as equalities for
+  // one step (Penalty::HoldCrossedRows) and released, and the stage goes on
+  // from the trust region radius it had.  Measured at N = 50 (README,
+  // "Speed"): 356 -> 249 iterations, -17 % time (paper), 369 -> 313, -4 %
+  // (experiments), J1 the same to 1e-10; at vd >= 0.85 on the experiments'
+  // problem other, lower optima and slower solves (a restart per crossing).
+  // Off by default.
+  bool hold_crossed_rows = false;
   double dynamics_tolerance_nm = 1e-6;    // ||M qdd + h - u||_inf
   double periodicity_tolerance = 1e-8;    // eq. 20-21, rad and rad/s
   double inequality_tolerance = 1e-8;     // qd box, foot height, q box
@@ -271,6 +283,9 @@ class GaitProblem {
   void ProjectIntoBounds();
   // Updates the multipliers from the current constraint values and raises
   // the weights of the families that stalled.
+  // One stage's Ceres solve (hold_crossed_rows: a series of them, their
+  // iterations and times summed into *summary).
+  void SolveStage(const ceres::Solver::Options& options, ceres::Solver::Summary* summary);
   void UpdatePenalties(const ConstraintViolations& now, const ConstraintViolations& before);
   void SetRho(const std::array<double, kNumFamilies>& rho);
 

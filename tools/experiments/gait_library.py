@@ -65,10 +65,13 @@ def flag_value(flagfile, name):
     return None
 
 
-def solve(optimize_gait, flagfile, vd, out, init=None, init_duration="scaled", rho_scale=1.0):
+def solve(optimize_gait, flagfile, vd, out, init=None, init_duration="scaled", rho_scale=1.0,
+          hold_crossed_rows=False):
     """One optimize_gait run; returns what it printed (PATTERNS) or raises
     ExperimentError with the reason."""
     args = [optimize_gait, f"--flagfile={flagfile}", f"--vd={vd:.2f}", f"--out={out}"]
+    if hold_crossed_rows:
+        args.append("--hold_crossed_rows")
     if init:
         args += [f"--init_gait={init}", f"--init_gait_duration={init_duration}",
                  f"--initial_rho_scale={rho_scale:g}"]
@@ -121,12 +124,14 @@ def index_text(rows, flagfile):
     return "\n".join(lines) + "\n"
 
 
-def build(optimize_gait, flagfile, grid, start_vd, work, init_duration, rho_scale, log):
+def build(optimize_gait, flagfile, grid, start_vd, work, init_duration, rho_scale, log,
+          hold_crossed_rows=False):
     """Solves every speed of grid into the folder work; returns the index rows
     in grid order."""
     def one(vd, init):
         out = os.path.join(work, file_name(vd))
-        printed = solve(optimize_gait, flagfile, vd, out, init, init_duration, rho_scale)
+        printed = solve(optimize_gait, flagfile, vd, out, init, init_duration, rho_scale,
+                        hold_crossed_rows)
         header, columns = files.read_gait(out)
         check_gait(vd, header, printed)
         log(f"  vd = {vd:.2f}  T = {float(header['T']):.6f} s  J1 = {float(header['cost']):.8f}"
@@ -183,6 +188,10 @@ def main():
                         help="optimize_gait --initial_rho_scale of the warm starts (README, "
                              "\"The gait library\": stiffer first penalties take fewer "
                              "iterations but stop at feasible points that are not optima)")
+    parser.add_argument("--hold_crossed_rows", action="store_true",
+                        help="optimize_gait --hold_crossed_rows for every gait (README, "
+                             "\"Speed\": lower optima at vd >= 0.85; the main job's library "
+                             "is without it)")
     parser.add_argument("--quiet", action="store_true", help="print only the wall time")
     args = parser.parse_args()
     for flag in ("vd_min", "vd_max", "vd_step"):
@@ -228,7 +237,7 @@ def main():
         log(f"gait library: vd = {grid[0]:.2f} ... {grid[-1]:.2f} m/s ({len(grid)} gaits) on "
             f"{relative_flagfile}, from vd = {start_vd:.2f}")
         rows = build(optimize_gait, flagfile, grid, start_vd, work, args.init_gait_duration,
-                     args.warm_rho_scale, log)
+                     args.warm_rho_scale, log, args.hold_crossed_rows)
         files.write_text_atomically(os.path.join(work, library.INDEX_FILE),
                                     index_text(rows, relative_flagfile))
         install(work, args.out_dir, [r["file"] for r in rows] + [library.INDEX_FILE])
