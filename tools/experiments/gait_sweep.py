@@ -48,11 +48,13 @@ def int_list(flag, text):
     return values
 
 
-def solve(optimize_gait, flagfile, n, vd, coarse_n):
+def solve(optimize_gait, flagfile, n, vd, coarse_n, hold_crossed_rows=False):
     """One optimize_gait run: {"exit", and the PATTERNS it printed}."""
     args = [optimize_gait, f"--flagfile={flagfile}", f"--N={n}", f"--vd={vd:g}"]
     if 0 < coarse_n < n:
         args.append(f"--coarse_start_N={coarse_n}")
+    if hold_crossed_rows:
+        args.append("--hold_crossed_rows")
     done = subprocess.run(args, capture_output=True, text=True, cwd=ROOT)
     if done.returncode == 2:
         raise ExperimentError(f"{' '.join(args)}: {done.stderr.strip()}")
@@ -78,6 +80,9 @@ def main():
                         help="optimize_gait --coarse_start_N for every N above it (stages, "
                              "iterations and time are then the final solve's, without the "
                              "coarse one; 0: off)")
+    parser.add_argument("--hold_crossed_rows", action="store_true",
+                        help="optimize_gait --hold_crossed_rows for every solve (README, "
+                             "\"Speed\")")
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
                         help="solves at a time")
     parser.add_argument("--build_dir", default=os.path.join(ROOT, "build"))
@@ -101,7 +106,8 @@ def main():
           f"{'iterations':>10} {'time s':>7} {'lowest m':>10} {'vy_td m/s':>9}")
     failed = []
     with concurrent.futures.ThreadPoolExecutor(args.jobs) as pool:
-        futures = [pool.submit(solve, optimize_gait, *case, args.coarse_start_N)
+        futures = [pool.submit(solve, optimize_gait, *case, args.coarse_start_N,
+                               args.hold_crossed_rows)
                    for case in cases]
         for (flagfile, n, vd), future in zip(cases, futures):
             try:
