@@ -321,6 +321,17 @@ bool CostToGo::Compute(const BipedModel& model, const Gait& gait, const CostToGo
     return false;
   }
 
+  if (o.gait_fixed_point) {
+    for (int k = 0; k < num_steps; ++k) {
+      const CostToGoNode& n = c.nodes_[k];
+      CostToGoNode& next = c.nodes_[k + 1];
+      const Vec5<double> target =
+          -n.grad.tail<5>() / n.gamma - n.B.transpose() * (next.P * n.d);
+      const Mat5<double> btb = n.B.transpose() * n.B;
+      next.g += n.B * btb.ldlt().solve(target - n.B.transpose() * next.g);
+    }
+  }
+
   // The endpoint's square roots, with the eigenvalue floor.
   c.min_ratio_ = 1.0;
   for (CostToGoNode& n : c.nodes_) {

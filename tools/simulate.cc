@@ -121,6 +121,9 @@ DEFINE_bool(rhc_cost_to_go_stage_gradient, true,
 DEFINE_bool(rhc_cost_to_go_gait_torque_box, false,
             "with --rhc_setting=cost_to_go: the RHC's torque box the gait's (Table 2: u1 = 0, "
             "no ankle torque) instead of the controller's |u1| <= 50");
+DEFINE_bool(rhc_cost_to_go_gait_fixed_point, false,
+            "the cost-to-go's linear term corrected so that the gait is the one-step "
+            "problem's solution on the gait (CostToGoExpansion::gait_fixed_point)");
 DEFINE_bool(rhc_cost_to_go_second_order, false,
             "with --rhc_setting=cost_to_go: DDP's second-order terms of the dynamics (the "
             "co-state's curvature) in the cost-to-go's recursion (false: Gauss-Newton)");
@@ -355,6 +358,7 @@ std::unique_ptr<Controller> MakeController(const std::string& name, const Gait& 
       options.cost_to_go.active_boxes_held = FLAGS_rhc_cost_to_go_active_boxes_held;
       options.cost_to_go.stage_gradient = FLAGS_rhc_cost_to_go_stage_gradient;
       options.cost_to_go.second_order = FLAGS_rhc_cost_to_go_second_order;
+      options.cost_to_go.gait_fixed_point = FLAGS_rhc_cost_to_go_gait_fixed_point;
       if (FLAGS_rhc_cost_to_go_gait_torque_box) options.torque_bounds = TorqueBounds::Gait();
     } else if (FLAGS_rhc_setting != "working") {
       tools::FlagError("rhc_setting", "unknown setting '" + FLAGS_rhc_setting +
@@ -365,7 +369,8 @@ std::unique_ptr<Controller> MakeController(const std::string& name, const Gait& 
            {"rhc_cost_to_go_linear_term", "rhc_cost_to_go_final_posture_fixed",
             "rhc_cost_to_go_ankle_torque_fixed", "rhc_cost_to_go_active_boxes_held",
             "rhc_cost_to_go_stage_gradient", "rhc_cost_to_go_gait_torque_box",
-            "rhc_cost_to_go_discounted", "rhc_cost_to_go_second_order"}) {
+            "rhc_cost_to_go_discounted", "rhc_cost_to_go_second_order",
+            "rhc_cost_to_go_gait_fixed_point"}) {
         if (!gflags::GetCommandLineFlagInfoOrDie(flag).is_default) {
           tools::FlagError(flag, "needs --rhc_setting=cost_to_go");
         }

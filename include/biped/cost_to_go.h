@@ -112,6 +112,14 @@ struct CostToGoExpansion {
   // DDP's second-order terms of the dynamics in the recursion (see above);
   // false: Gauss-Newton.
   bool second_order = false;
+  // The endpoint's linear term corrected so that the gait is the one-step
+  // problem's solution on the gait: after the recursion, every node k+1's g
+  // gets the least change in the range of the step's B_k that makes
+  // grad_u + gamma B_k^T (P_k+1 d_k + g_k+1) = 0 (the step's torque gradient
+  // at the nominal torques; only B_k^T g_k+1 enters that step's choice of
+  // torques).  The constraints' multipliers would do it in the gait's
+  // problem; false: J1's own gradient.
+  bool gait_fixed_point = false;
 };
 
 struct CostToGoOptions : CostToGoExpansion {
