@@ -36,6 +36,7 @@ RhcOptions RhcOptions::CostToGoSetting() {
   RhcOptions o;
   o.horizon_s = 0.01;
   o.endpoint = Endpoint::kCostToGo;
+  o.cost_to_go.gait_fixed_point = true;
   return o;
 }
 
@@ -328,6 +329,7 @@ void RhcController::WriteSummaryFields(JsonWriter* json) const {
     json->Key("rhc_cost_to_go_active_boxes_held").Value(options_.cost_to_go.active_boxes_held);
     json->Key("rhc_cost_to_go_held_rows").Value(cost_to_go_->held_rows());
     json->Key("rhc_cost_to_go_stage_gradient").Value(options_.cost_to_go.stage_gradient);
+    json->Key("rhc_cost_to_go_gait_fixed_point").Value(options_.cost_to_go.gait_fixed_point);
     if (options_.cost_to_go.second_order) {
       json->Key("rhc_cost_to_go_second_order").Value(true);
       json->Key("rhc_cost_to_go_regularized_steps").Value(cost_to_go_->regularized_steps());

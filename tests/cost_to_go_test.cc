@@ -315,6 +315,7 @@ TEST(CostToGoFunctorsTest, EndpointIsTheDiscountedExpansion) {
 TEST(CostToGoControllerTest, RhcStepIsTheLqPolicy) {
   RhcOptions options = RhcOptions::CostToGoSetting();
   options.cost_to_go.ankle_torque_fixed = false;
+  options.cost_to_go.gait_fixed_point = false;  // J1's own gradient
   for (const int node : {5, 20, 40}) {
     RhcController rhc(Model(), ExperimentGait(), options);
     const CostToGoNode& n = rhc.cost_to_go()->nodes()[node - 1];
@@ -327,6 +328,43 @@ TEST(CostToGoControllerTest, RhcStepIsTheLqPolicy) {
     EXPECT_LT((u - lq).cwiseAbs().maxCoeff(), 1e-6) << "node " << node << ": " << u.transpose()
                                                      << " vs " << lq.transpose();
     EXPECT_GT((lq - n.u_nominal).cwiseAbs().maxCoeff(), 1.0);  // not the nominal torque
+  }
+}
+
+// With the gait as the fixed point (the setting's default), the corrected
+// linear term zeroes each step's torque gradient at the nominal torques:
+// grad_u + gamma B^T (P' d + g') = 0, P' and g' the next node's; and the RHC
+// on the gait's state of a node applies the nominal torque, where J1's own
+// gradient gives a feed-forward away from it (the test above: > 1 N*m).
+TEST(CostToGoControllerTest, WithTheGaitAsFixedPointTheRhcOnTheGaitAppliesTheNominalTorque) {
+  CostToGoOptions o;
+  o.gait_fixed_point = true;
+  const CostToGo c = Compute(o);
+  const std::vector<CostToGoNode>& nodes = c.nodes();
+  for (size_t k = 0; k + 1 < nodes.size(); ++k) {
+    const CostToGoNode& n = nodes[k];
+    const Vec5<double> gradient =
+        n.grad.tail<5>() + n.gamma * n.B.transpose() * (nodes[k + 1].P * n.d + nodes[k + 1].g);
+    EXPECT_LT(gradient.cwiseAbs().maxCoeff(), 1e-9 * std::max(1.0, n.grad.cwiseAbs().maxCoeff()))
+        << "step " << k;
+  }
+  const CostToGo plain = Compute(CostToGoOptions());
+  EXPECT_EQ(plain.nodes()[10].P, nodes[10].P);  // only g changes
+  EXPECT_GT((plain.nodes()[10].g - nodes[10].g).cwiseAbs().maxCoeff(), 1e-3);
+
+  RhcOptions options = RhcOptions::CostToGoSetting();
+  ASSERT_TRUE(options.cost_to_go.gait_fixed_point);
+  options.cost_to_go.ankle_torque_fixed = false;
+  for (const int node : {5, 20, 40}) {
+    RhcController rhc(Model(), ExperimentGait(), options);
+    const CostToGoNode& n = rhc.cost_to_go()->nodes()[node - 1];
+    ControllerInput in;
+    in.q = n.x.head<5>();
+    in.qd = n.x.tail<5>();
+    Vec5<double> u;
+    for (int step = 0; step < 50; ++step) u = rhc.Compute(in);
+    EXPECT_LT((u - n.u_nominal).cwiseAbs().maxCoeff(), 1e-6)
+        << "node " << node << ": " << u.transpose() << " vs " << n.u_nominal.transpose();
   }
 }
 

@@ -155,6 +155,32 @@ TEST_F(RhcClosedLoopTest, WithTheTenMillisecondHorizonE1Falls) {
   EXPECT_LT(r.fall_time_s, 3.5);
 }
 
+// The cost-to-go endpoint (Tc = 10 ms, Table 2's weights only), its linear
+// term making the gait the one-step problem's fixed point: E0 walks 6 s on an
+// orbit near the gait (Poincare error measured 0.26-0.41 at every impact,
+// against the working setting's ~1.35) at the gait's speed.  With J1's own
+// gradient instead it scuffs within two seconds (README, "The gait's
+// cost-to-go as the endpoint").
+TEST_F(RhcClosedLoopTest, CostToGoEndpointWalksNearTheGaitWithTheGaitAsFixedPoint) {
+  const RhcOptions setting = RhcOptions::CostToGoSetting();
+  ASSERT_TRUE(setting.cost_to_go.gait_fixed_point);
+  options_.duration_s = 6.0;
+  const SimulationResult r = Run(setting);
+  ASSERT_FALSE(r.fell) << FallReasonName(r.fall_reason) << " at " << r.fall_time_s;
+  EXPECT_GE(r.impacts.size(), 6u);
+  for (const ImpactRecord& impact : r.impacts) {
+    EXPECT_LT(impact.poincare_error, 0.5) << "impact at " << impact.t;
+  }
+  EXPECT_NEAR(r.mean_speed_last_2s, 0.5, 0.025);
+  EXPECT_EQ(iteration_limit_hits_, 0);
+
+  RhcOptions own_gradient = setting;
+  own_gradient.cost_to_go.gait_fixed_point = false;
+  const SimulationResult falls = Run(own_gradient);
+  EXPECT_TRUE(falls.fell);
+  EXPECT_LT(falls.fall_time_s, 2.0);
+}
+
 // The paper's literal endpoint weights fall without any push, within two
 // steps (the evidence for the working setting; README).
 TEST_F(RhcClosedLoopTest, PaperLiteralEndpointFallsWithoutAPush) {

@@ -53,7 +53,9 @@ struct RhcOptions {
   // weights below; Sf unused).
   enum class Endpoint { kDiagonal, kCostToGo };
   Endpoint endpoint = Endpoint::kDiagonal;
-  // The cost-to-go setting: Tc = 10 ms (§4's) and the cost-to-go endpoint.
+  // The cost-to-go setting: Tc = 10 ms (§4's) and the cost-to-go endpoint,
+  // its linear term making the gait the one-step problem's fixed point
+  // (CostToGoExpansion::gait_fixed_point).
   static RhcOptions CostToGoSetting();
   // What the cost-to-go's expansion holds (cost_to_go.h; undiscounted, eps^Tc
   // is off the endpoint too).
