@@ -382,6 +382,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadInputCase{"simulate", "--gait={gait} {outputs} --controller=rhc --rhc_cost_to_go_second_order",
                      2,
                      "--rhc_cost_to_go_second_order: needs --rhc_setting=cost_to_go"},
+        BadInputCase{"simulate",
+                     "--gait={gait} {outputs} --controller=rhc --rhc_cost_to_go_gait_fixed_point=false",
+                     2, "--rhc_cost_to_go_gait_fixed_point: needs --rhc_setting=cost_to_go"},
         // The expansion does not exist for these options (DDP's terms without the
         // gait's equalities: a torque Hessian that is not positive definite).
         BadInputCase{"simulate", kExperimentGait + " {outputs} --controller=rhc --rhc_setting=cost_to_go "
