@@ -305,6 +305,17 @@ TEST(CostToGoFunctorsTest, EndpointIsTheDiscountedExpansion) {
   }
 }
 
+// The RHC's torque at the state x, once the dynamics' multipliers have
+// settled (50 solves from the same state).
+Vec5<double> SettledTorque(RhcController* rhc, const Vec10& x) {
+  ControllerInput in;
+  in.q = x.head<5>();
+  in.qd = x.tail<5>();
+  Vec5<double> u;
+  for (int step = 0; step < 50; ++step) u = rhc->Compute(in);
+  return u;
+}
+
 // The RHC with the cost-to-go endpoint is the Bellman step: at the gait's
 // state of a node (the expansion of the next node then the endpoint's, t' + Tc
 // on the grid), once the dynamics' multipliers have settled, its torque is the
@@ -319,11 +330,7 @@ TEST(CostToGoControllerTest, RhcStepIsTheLqPolicy) {
   for (const int node : {5, 20, 40}) {
     RhcController rhc(Model(), ExperimentGait(), options);
     const CostToGoNode& n = rhc.cost_to_go()->nodes()[node - 1];
-    ControllerInput in;
-    in.q = n.x.head<5>();
-    in.qd = n.x.tail<5>();
-    Vec5<double> u;
-    for (int step = 0; step < 50; ++step) u = rhc.Compute(in);
+    const Vec5<double> u = SettledTorque(&rhc, n.x);
     const Vec5<double> lq = n.u_nominal - n.k;
     EXPECT_LT((u - lq).cwiseAbs().maxCoeff(), 1e-6) << "node " << node << ": " << u.transpose()
                                                      << " vs " << lq.transpose();
@@ -358,11 +365,7 @@ TEST(CostToGoControllerTest, WithTheGaitAsFixedPointTheRhcOnTheGaitAppliesTheNom
   for (const int node : {5, 20, 40}) {
     RhcController rhc(Model(), ExperimentGait(), options);
     const CostToGoNode& n = rhc.cost_to_go()->nodes()[node - 1];
-    ControllerInput in;
-    in.q = n.x.head<5>();
-    in.qd = n.x.tail<5>();
-    Vec5<double> u;
-    for (int step = 0; step < 50; ++step) u = rhc.Compute(in);
+    const Vec5<double> u = SettledTorque(&rhc, n.x);
     EXPECT_LT((u - n.u_nominal).cwiseAbs().maxCoeff(), 1e-6)
         << "node " << node << ": " << u.transpose() << " vs " << n.u_nominal.transpose();
   }
@@ -527,14 +530,7 @@ TEST(CostToGoSecondOrderTest, RhcGainIsTheDdpPolicy) {
   for (const int node : {20, 40}) {
     RhcController rhc(Model(), ExperimentGait(), options);
     const CostToGoNode& n = rhc.cost_to_go()->nodes()[node - 1];
-    auto torque = [&](const Vec10& x) {
-      ControllerInput in;
-      in.q = x.head<5>();
-      in.qd = x.tail<5>();
-      Vec5<double> u;
-      for (int step = 0; step < 50; ++step) u = rhc.Compute(in);
-      return u;
-    };
+    auto torque = [&](const Vec10& x) { return SettledTorque(&rhc, x); };
     for (int trial = 0; trial < 3; ++trial) {
       Vec10 dx;
       for (int i = 0; i < 10; ++i) dx(i) = (i < 5 ? 1e-4 : 1e-3) * normal(rng);
