@@ -160,6 +160,11 @@ TEST(OptimizeGaitTest, BenchGaitSolvesTheFlagfilesProblem) {
   EXPECT_NE(warm.out.find("warm (gait alone) start"), std::string::npos)
       << warm.out;
   EXPECT_NE(warm.out.find("|J1 - J1_cold| / J1_cold"), std::string::npos) << warm.out;
+  // A chain solves each speed from the one before.
+  const auto chain = RunBenchGait(flags + " --warm_chain=0.55,0.6 --warm_penalties=multipliers");
+  ASSERT_EQ(chain.exit_code, 0) << chain.out << chain.err;
+  EXPECT_NE(chain.out.find("vd = 0.60 from 0.55:  converged"), std::string::npos) << chain.out;
+  EXPECT_NE(chain.out.find("the chain: "), std::string::npos) << chain.out;
 }
 
 TEST(OptimizeGaitTest, BenchGaitRejectsABadFlagInOneLine) {
@@ -169,7 +174,12 @@ TEST(OptimizeGaitTest, BenchGaitRejectsABadFlagInOneLine) {
            {"--warm_start_from_vd=nan", "bench_gait: --warm_start_from_vd: must be 0 or"},
            {"--N=7", "bench_gait: --N: must be even"},
            {"--repetitions=0", "bench_gait: --repetitions: must be >= 1"},
-           {"--warm_penalties=some", "bench_gait: --warm_penalties: must be none, multipliers"}}) {
+           {"--warm_penalties=some", "bench_gait: --warm_penalties: must be none, multipliers"},
+           {"--warm_chain=0.6,,0.7", "bench_gait: --warm_chain: '' is not a speed"},
+           {"--warm_chain=0.6,fast", "bench_gait: --warm_chain: 'fast' is not a speed"},
+           {"--warm_chain=9", "bench_gait: --warm_chain: '9' is not a speed"},
+           {"--warm_chain=0.6 --warm_start_from_vd=0.6",
+            "bench_gait: --warm_chain: cannot be used with --warm_start_from_vd"}}) {
     const auto r = RunBenchGait(args);
     EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
     EXPECT_EQ(r.err.rfind(message, 0), 0u) << args << ": " << r.err;

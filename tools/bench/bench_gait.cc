@@ -5,19 +5,25 @@
 //   build/tools/bench/bench_gait --repetitions=7
 //   build/tools/bench/bench_gait --flagfile=data/experiment_gait.flags --repetitions=7
 //   build/tools/bench/bench_gait --flagfile=data/experiment_gait.flags --vd=0.6 --warm_start_from_vd=0.5
+//   build/tools/bench/bench_gait --flagfile=data/experiment_gait.flags --warm_chain=0.55,0.6,0.65
 //
 // A cold start builds the problem from the plain interpolation and solves it
 // to the tolerances.  --warm_start_from_vd solves the problem at that speed
 // once (untimed), then times solves at --vd started from its gait (at equal
 // phase, T scaled by the ratio of the speeds, as optimize_gait --init_gait)
 // and, by --warm_penalties, from its multipliers (and weights); it
-// prints the cold start's J1 at --vd beside the warm one.  The table gives
+// prints the cold start's J1 at --vd beside the warm one.  --warm_chain is a
+// continuation in vd as the gait library's chains: --vd cold, then every
+// speed of the list from the solution before it (its gait, and by
+// --warm_penalties its multipliers and weights), once each, timed one by one
+// and in all.  The table gives
 // medians over the repetitions (the Ceres times summed over the continuation
 // stages of one solve).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <optional>
 #include <string>
 #include <vector>
@@ -37,6 +43,11 @@ DEFINE_string(warm_penalties, "none",
               "multipliers, the initial weights), 'all' (its multipliers and its final "
               "weights)");
 
+DEFINE_string(warm_chain, "",
+              "if set, speeds a,b,c (m/s): --vd is solved cold, then each speed from the "
+              "solution before it, carrying what --warm_penalties says; one pass, each solve "
+              "and the whole chain timed (not with --warm_start_from_vd)");
+
 namespace biped {
 namespace {
 
@@ -51,6 +62,65 @@ struct WarmStart {
   double vd_mps = 0.0;
 };
 
+// The speeds of --warm_chain, each a valid --vd.
+std::vector<double> ChainSpeeds(const GaitProblemOptions& options) {
+  std::vector<double> speeds;
+  size_t begin = 0;
+  while (begin <= FLAGS_warm_chain.size()) {
+    const size_t end = std::min(FLAGS_warm_chain.find(',', begin), FLAGS_warm_chain.size());
+    const std::string item = FLAGS_warm_chain.substr(begin, end - begin);
+    char* rest = nullptr;
+    const double vd = std::strtod(item.c_str(), &rest);
+    GaitProblemOptions o = options;
+    o.vd_mps = vd;
+    if (item.empty() || *rest != '\0' || o.Validate()) {
+      tools::FlagError("warm_chain", "'" + item + "' is not a speed in (0, 5] m/s");
+    }
+    speeds.push_back(vd);
+    begin = end + 1;
+  }
+  return speeds;
+}
+
+int RunChain(const BipedModel& model, const GaitProblemOptions& options) {
+  const std::vector<double> speeds = ChainSpeeds(options);
+  const auto start = std::chrono::steady_clock::now();
+  GaitProblem first(model, options);
+  GaitSolveResult result = first.Solve();
+  std::printf("warm chain, N = %d, carrying %s\n", options.num_intervals,
+              FLAGS_warm_penalties == "all"           ? "the gait, multipliers and weights"
+              : FLAGS_warm_penalties == "multipliers" ? "the gait and multipliers"
+                                                      : "the gait alone");
+  std::printf("  vd = %.2f cold:       %s, %2zu stages, %4d iterations, %.3f s, J1 %.8f\n",
+              options.vd_mps, result.converged ? "converged" : "NOT converged",
+              result.stages.size(), result.total_iterations, result.wall_time_s, first.CostJ1());
+  if (!result.converged) return tools::kExitFailure;
+  Gait gait = first.ToGait();
+  GaitPenaltyState state = first.PenaltyState();
+  double from = options.vd_mps;
+  for (const double vd : speeds) {
+    GaitProblemOptions o = options;
+    o.vd_mps = vd;
+    GaitProblem problem(model, o);
+    problem.InitializeFromGait(gait, gait.T * from / vd);
+    if (FLAGS_warm_penalties != "none") {
+      GaitPenaltyState carried = state;
+      if (FLAGS_warm_penalties == "multipliers") carried.rho = o.initial_rho;
+      problem.SetPenaltyState(carried);
+    }
+    result = problem.Solve();
+    std::printf("  vd = %.2f from %.2f:  %s, %2zu stages, %4d iterations, %.3f s, J1 %.8f\n", vd,
+                from, result.converged ? "converged" : "NOT converged", result.stages.size(),
+                result.total_iterations, result.wall_time_s, problem.CostJ1());
+    if (!result.converged) return tools::kExitFailure;
+    gait = problem.ToGait();
+    state = problem.PenaltyState();
+    from = vd;
+  }
+  std::printf("  the chain: %.3f s\n", SecondsSince(start));
+  return tools::kExitOk;
+}
+
 int Run() {
   if (FLAGS_repetitions < 1) tools::FlagError("repetitions", "must be >= 1");
   const BipedModel model;
@@ -61,6 +131,12 @@ int Run() {
       FLAGS_warm_penalties != "all") {
     tools::FlagError("warm_penalties", "must be none, multipliers or all, got '" +
                                            FLAGS_warm_penalties + "'");
+  }
+  if (!FLAGS_warm_chain.empty()) {
+    if (FLAGS_warm_start_from_vd != 0.0) {
+      tools::FlagError("warm_chain", "cannot be used with --warm_start_from_vd");
+    }
+    return RunChain(model, options);
   }
   if (FLAGS_warm_start_from_vd != 0.0) {
     GaitProblemOptions neighbour = options;
