@@ -494,10 +494,6 @@ class StopWhenFeasible : public ceres::IterationCallback {
   const GaitProblem* problem_;
 };
 
-}  // namespace
-
-namespace {
-
 // Ends a Ceres solve at a rejected step whose candidate crossed inequality
 // rows, holding them (Penalty::HoldCrossedRows).
 class StopAtCrossing : public ceres::IterationCallback {
@@ -573,8 +569,8 @@ void GaitProblem::SolveStage(const ceres::Solver::Options& options,
     Accumulate(held, summary);
     left -= static_cast<int>(held.iterations.size()) - 1;
     for (Penalty& penalty : blocks_->penalties) penalty.ReleaseRows();
+    if (!held.IsSolutionUsable() || held.iterations.empty()) break;
     o.initial_trust_region_radius = held.iterations.back().trust_region_radius;
-    if (!held.IsSolutionUsable()) break;
   }
   for (Penalty& penalty : blocks_->penalties) penalty.TrackCrossings(false);
 }

@@ -122,9 +122,10 @@ DEFINE_bool(rhc_cost_to_go_gait_torque_box, false,
             "with --rhc_setting=cost_to_go: the RHC's torque box the gait's (Table 2: u1 = 0, "
             "no ankle torque) instead of the controller's |u1| <= 50");
 DEFINE_bool(rhc_cost_to_go_gait_fixed_point, true,
-            "the cost-to-go's linear term corrected so that the gait's nominal torques "
-            "solve the one-step problem on the gait (CostToGoExpansion::gait_fixed_point; "
-            "false: J1's own gradient, which drives the robot off the gait)");
+            "with --rhc_setting=cost_to_go: the cost-to-go's linear term corrected so that "
+            "the gait's nominal torques solve the one-step problem on the gait "
+            "(CostToGoExpansion::gait_fixed_point; false: J1's own gradient, which drives the "
+            "robot off the gait)");
 DEFINE_bool(rhc_cost_to_go_second_order, false,
             "with --rhc_setting=cost_to_go: DDP's second-order terms of the dynamics (the "
             "co-state's curvature) in the cost-to-go's recursion (false: Gauss-Newton)");

@@ -66,6 +66,13 @@
 // negative eigenvalues are raised to zero (counted, and the largest reported
 // relative to P_k's largest), which keeps the torque Hessian
 // Quu = H_uu + B^T gamma P_k+1 B positive definite.
+//
+// With `gait_fixed_point` (the RHC's cost-to-go setting) the recursion is
+// as above, and then each node's g is corrected so that the gait is the
+// one-step problem's solution on it (CostToGoExpansion::gait_fixed_point):
+// the constraints the gait is optimal under would supply that share of the
+// gradient in the gait's problem, and without it the policy's feed-forward
+// k_k drives the robot off the gait.
 #ifndef BIPED_COST_TO_GO_H_
 #define BIPED_COST_TO_GO_H_
 
