@@ -15,7 +15,8 @@ mass's position relative to the stance ankle, their velocities and xcop versus
 time (Figs. 5, 7: the manifest adds each one's range and velocity peaks); the RHC's
 and the PD's torques at 17 N*s; an animated GIF of E1; with --robustness,
 --gait_library and --speed_command also the push map, the gait library and the
-speed command's step speeds.  Falls are marked.
+speed command's step speeds; the Poincaré error at every impact of E0-E3 for
+every RHC setting.  Falls are marked.
 A bad flag or input: one line naming it, exit 2.
 """
 import concurrent.futures
@@ -35,6 +36,7 @@ import matplotlib  # noqa: E402
 matplotlib.use("Agg")
 import matplotlib.animation as animation  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.transforms as transforms  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 
 FRAME_S = plot_gait.FRAME_S  # the paper's stick diagrams: a posture every 50 ms
@@ -56,6 +58,8 @@ def paper_run(case):
 COMPARISON_CASE = protocol.case_name("impulse_ns", protocol.PD_COMPARISON_PUSH_NS)
 # The figures: (file, kind, gait labels or run names, paper figure, title).  A
 # run figure's title is a template completed from its runs (run_title).
+POINCARE_CASES = ("E0", "E1", "E2", "E3")
+
 FIGURE_SPECS = [
     ("fig3_gait_literal.png", "gait", ["literal"], "Fig. 3",
      "The paper's literal optimal gait"),
@@ -71,6 +75,10 @@ FIGURE_SPECS = [
      [paper_run(COMPARISON_CASE), protocol.run_name(protocol.PAPER_PD, COMPARISON_CASE, "pinned")],
      "§4.4", "E4: {controllers} torques"),
     ("e1_animation.gif", "animation", [paper_run("E1")], "Fig. 4", "E1 animated: {controllers}"),
+    ("e0_e3_poincare.png", "poincare",
+     [protocol.run_name(c, case, "pinned") for case in POINCARE_CASES
+      for c in protocol.experiment_controllers()], "(none)",
+     "Poincaré error to the gait at every impact, E0–E3, every RHC setting"),
 ]
 
 
@@ -299,6 +307,46 @@ def figure_torques(runs, title, png):
     plt.close(fig)
 
 
+def figure_poincare(runs, title, png):
+    """One panel per case: each setting's Poincare error to the gait at its
+    impacts (log scale), a fall marked by a cross after its last impact."""
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7.5), sharey=True)
+    cases = {}
+    for run in runs:
+        cases.setdefault(run.name.split("_")[-2], []).append(run)
+    controllers = [r.name.rsplit("_", 2)[0] for r in cases[POINCARE_CASES[0]]]
+    colors = dict(zip(controllers, plt.rcParams["axes.prop_cycle"].by_key()["color"]))
+    for ax, case in zip(axes.flat, POINCARE_CASES):
+        for run in cases[case]:
+            label = run.name.rsplit("_", 2)[0]
+            errors = run.summary["poincare_error"] or []
+            times = run.summary["impact_times"][:len(errors)]
+            ax.plot(times, errors, "o-", color=colors[label], ms=3, lw=1.0,
+                    label=f"{label}: {'falls' if run.summary['fell'] else 'walks'}")
+            if run.summary["fell"] and errors:
+                ax.plot([run.summary["fall_time"]], [errors[-1]], "x", color=colors[label],
+                        ms=8, mew=2)
+            elif run.summary["fell"]:  # before its first impact: at the panel's foot
+                ax.plot([run.summary["fall_time"]], [0.04], "x", color=colors[label], ms=8,
+                        mew=2, transform=transforms.blended_transform_factory(ax.transData,
+                                                                              ax.transAxes))
+        push = cases[case][0].push
+        if push:
+            ax.axvline(push[0], color=PUSH_COLOR, lw=1.0)
+        ax.set_yscale("log")
+        ax.set_title(f"{case}: {labels.disturbance_text(cases[case][0].node)}", fontsize=9)
+        ax.set_xlabel("t (s)")
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=7, loc="best")
+    for ax in axes[:, 0]:
+        ax.set_ylabel("Poincaré error to the gait")
+    fig.suptitle(f"{title}\n(pinned foot; ×: a fall, at a panel's foot if before any impact; "
+                 f"red: the push)", fontsize=10)
+    fig.tight_layout()
+    biped_plot.save_figure_atomically(fig, png, DPI)
+    plt.close(fig)
+
+
 def figure_animation(run, title, png):
     col = run.col
     rows = biped_plot.rows_at_period(col["t"], FRAME_S)
@@ -370,6 +418,14 @@ def draw_one(spec, results, results_path, runs_dir, out_dir):
                    f"{labels.length_text(height)} at node {node}.")
         return {"file": file_name, "paper_figure": paper_figure, "caption": caption}
     runs = [Run(n, results["runs"][n], runs_dir, results_path) for n in names]
+    if kind == "poincare":
+        figure_poincare(runs, title, png)
+        caption = (f"{title}: the post-impact state's distance to the gait's (the report's "
+                   f"Poincaré error) at each impact, pinned foot; " +
+                   "; ".join(f"`{r.name}`: {r.fall_text()}" for r in runs
+                             if r.name.endswith("_E0_pinned")) + " in E0.")
+        return {"file": file_name, "paper_figure": paper_figure, "caption": caption,
+                "runs": names}
     title = run_title(title, runs)
     extra = {}
     if kind == "stick_phase":
