@@ -41,6 +41,10 @@ void BM_RhcControlStep(benchmark::State& state, RhcOptions options) {
 BENCHMARK_CAPTURE(BM_RhcControlStep, working, RhcOptions())->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_RhcControlStep, paper_literal, RhcOptions::PaperLiteral())
     ->Unit(benchmark::kMicrosecond);
+// The cost-to-go endpoint (Tc = 10 ms; the expansion is computed once, at
+// construction, outside the timed loop).
+BENCHMARK_CAPTURE(BM_RhcControlStep, cost_to_go, RhcOptions::CostToGoSetting())
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace biped
