@@ -50,6 +50,10 @@ if(TARGET biped_ipopt)
   # asserted.  About 1 s.
   add_test(NAME bench_ipopt_quick COMMAND $<TARGET_FILE:bench_ipopt> --quick --repetitions=1)
   set_tests_properties(bench_ipopt_quick PROPERTIES TIMEOUT 60)
+  # The same with Ceres at its best (the opt-in speed options): the same J1.
+  add_test(NAME bench_ipopt_quick_speed_options
+           COMMAND $<TARGET_FILE:bench_ipopt> --quick --ceres_speed_options --repetitions=1)
+  set_tests_properties(bench_ipopt_quick_speed_options PROPERTIES TIMEOUT 60)
 endif()
 
 # The reproduction report's scripts (tools/experiments/make_report.py on small inputs, the

@@ -7,6 +7,7 @@
 //   build/tools/bench_ipopt --ceres=sparse_schur/eigen_sparse --ipopt_hessians=lbfgs
 //   build/tools/bench_ipopt --quick     # GaitProblem's default Ceres path and
 //                                       # IPOPT with exact Hessians only
+//   build/tools/bench_ipopt --quick --ceres_speed_options   # Ceres at its best
 //
 // Every repetition is a cold start: a fresh GaitProblem (its plain
 // interpolation is both solvers' guess), then the solve.  The table gives the
@@ -49,6 +50,10 @@ DEFINE_bool(quick, false,
             "only GaitProblem's default Ceres path and IPOPT with exact Hessians (not with "
             "--ceres, --ipopt_hessians or --check_minima), then their medians, iterations, J1 "
             "and the time ratio on one line each; exit 1 unless both J1 agree to 1e-6");
+DEFINE_bool(ceres_speed_options, false,
+            "every Ceres row with the opt-in speed options of the README's \"Speed\" "
+            "(GaitProblemOptions: hold_crossed_rows, dynamics_by_chain_rule, loose_stages = 4; "
+            "the default row also SPARSE_NORMAL_CHOLESKY): Ceres at its best beside IPOPT's");
 DEFINE_bool(ipopt_timing_statistics, false,
             "IPOPT's own print_timing_statistics on the first cold start of each IPOPT row");
 DEFINE_int32(lbfgs_memory, 6, "IPOPT's limited_memory_max_history (>= 1)");
@@ -219,6 +224,12 @@ void RunOnce(const BipedModel& model, bool derivative_test, bool timing_statisti
     row->solution = problem.Variables();
     return;
   }
+  if (FLAGS_ceres_speed_options) {
+    options.hold_crossed_rows = true;
+    options.dynamics_by_chain_rule = true;
+    options.loose_stages = 4;
+    options.linear_solver = ceres::SPARSE_NORMAL_CHOLESKY;
+  }
   if (!row->ceres.name.empty()) {  // else GaitProblem's default
     options.linear_solver = row->ceres.linear_solver;
     options.sparse_library = row->ceres.sparse_library;
@@ -309,7 +320,8 @@ const char* HessianName(IpoptHessian hessian) {
 }
 
 std::string DefaultCeresName() {
-  const GaitProblemOptions o;
+  GaitProblemOptions o;
+  if (FLAGS_ceres_speed_options) o.linear_solver = ceres::SPARSE_NORMAL_CHOLESKY;
   std::string name = ceres::LinearSolverTypeToString(o.linear_solver);
   if (o.linear_solver == ceres::SPARSE_SCHUR ||
       o.linear_solver == ceres::SPARSE_NORMAL_CHOLESKY) {
@@ -317,7 +329,7 @@ std::string DefaultCeresName() {
   }
   std::transform(name.begin(), name.end(), name.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return "default (" + name + ")";
+  return (FLAGS_ceres_speed_options ? "speed options (" : "default (") + name + ")";
 }
 
 // --quick's summary: Ceres' default path against IPOPT with exact Hessians.
