@@ -515,26 +515,35 @@ class StopAtCrossing : public ceres::IterationCallback {
 };
 
 // Appends a solve's iterations (without its iteration 0, the previous one's
-// last) and times to *total.
+// last) and times to *total.  Ceres' Summary starts its times and counts at
+// -1 (not measured): the first part's are taken as they are, a later part's
+// only where measured.
 void Accumulate(const ceres::Solver::Summary& part, ceres::Solver::Summary* total) {
   const bool first = total->iterations.empty();
   total->iterations.insert(total->iterations.end(), part.iterations.begin() + (first ? 0 : 1),
                            part.iterations.end());
-  total->preprocessor_time_in_seconds += part.preprocessor_time_in_seconds;
-  total->minimizer_time_in_seconds += part.minimizer_time_in_seconds;
-  total->postprocessor_time_in_seconds += part.postprocessor_time_in_seconds;
-  total->total_time_in_seconds += part.total_time_in_seconds;
-  total->linear_solver_time_in_seconds += part.linear_solver_time_in_seconds;
-  total->residual_evaluation_time_in_seconds += part.residual_evaluation_time_in_seconds;
-  total->jacobian_evaluation_time_in_seconds += part.jacobian_evaluation_time_in_seconds;
-  total->num_successful_steps += part.num_successful_steps;
-  total->num_unsuccessful_steps += part.num_unsuccessful_steps;
-  total->num_residual_evaluations += part.num_residual_evaluations;
-  total->num_jacobian_evaluations += part.num_jacobian_evaluations;
-  total->num_linear_solves += part.num_linear_solves;
+  auto add = [first](auto measured, auto* sum) {
+    if (first) {
+      *sum = measured;
+    } else if (measured > 0) {
+      *sum = std::max<decltype(measured)>(*sum, 0) + measured;
+    }
+  };
+  add(part.preprocessor_time_in_seconds, &total->preprocessor_time_in_seconds);
+  add(part.minimizer_time_in_seconds, &total->minimizer_time_in_seconds);
+  add(part.postprocessor_time_in_seconds, &total->postprocessor_time_in_seconds);
+  add(part.total_time_in_seconds, &total->total_time_in_seconds);
+  add(part.linear_solver_time_in_seconds, &total->linear_solver_time_in_seconds);
+  add(part.residual_evaluation_time_in_seconds, &total->residual_evaluation_time_in_seconds);
+  add(part.jacobian_evaluation_time_in_seconds, &total->jacobian_evaluation_time_in_seconds);
+  add(part.num_successful_steps, &total->num_successful_steps);
+  add(part.num_unsuccessful_steps, &total->num_unsuccessful_steps);
+  add(part.num_residual_evaluations, &total->num_residual_evaluations);
+  add(part.num_jacobian_evaluations, &total->num_jacobian_evaluations);
+  add(part.num_linear_solves, &total->num_linear_solves);
   total->termination_type = part.termination_type;
   total->message = part.message;
-  total->initial_cost = first ? part.initial_cost : total->initial_cost;
+  if (first) total->initial_cost = part.initial_cost;
   total->final_cost = part.final_cost;
 }
 

@@ -58,6 +58,10 @@ TEST(GaitProblemTest, HoldingCrossedRowsReachesTheSameOptimumInFewerIterations) 
   int stage_iterations = 0;
   for (const StageReport& stage : result.stages) {
     stage_iterations += static_cast<int>(stage.summary.iterations.size()) - 1;
+    // A stage's summary sums its solves (Ceres' -1, "not measured", never).
+    EXPECT_GE(stage.summary.jacobian_evaluation_time_in_seconds, 0.0) << stage.stage;
+    EXPECT_GE(stage.summary.linear_solver_time_in_seconds, 0.0) << stage.stage;
+    EXPECT_GE(stage.summary.num_jacobian_evaluations, 1) << stage.stage;
   }
   EXPECT_EQ(stage_iterations, result.total_iterations);
   testing::ExpectGaitObeysTheModel(held.ToGait(), o.qf, 0.05);
