@@ -62,6 +62,16 @@ struct WarmStart {
   double vd_mps = 0.0;
 };
 
+// Starts problem (at options' speed) from warm: its gait at equal phase, T
+// scaled by the ratio of the speeds, and what --warm_penalties carries.
+void StartFrom(const WarmStart& warm, const GaitProblemOptions& options, GaitProblem* problem) {
+  problem->InitializeFromGait(warm.gait, warm.gait.T * warm.vd_mps / options.vd_mps);
+  if (FLAGS_warm_penalties == "none") return;
+  GaitPenaltyState state = warm.state;
+  if (FLAGS_warm_penalties == "multipliers") state.rho = options.initial_rho;
+  problem->SetPenaltyState(state);
+}
+
 // The speeds of --warm_chain, each a valid --vd.
 std::vector<double> ChainSpeeds(const GaitProblemOptions& options) {
   std::vector<double> speeds;
@@ -95,27 +105,19 @@ int RunChain(const BipedModel& model, const GaitProblemOptions& options) {
               options.vd_mps, result.converged ? "converged" : "NOT converged",
               result.stages.size(), result.total_iterations, result.wall_time_s, first.CostJ1());
   if (!result.converged) return tools::kExitFailure;
-  Gait gait = first.ToGait();
-  GaitPenaltyState state = first.PenaltyState();
-  double from = options.vd_mps;
+  WarmStart warm{first.ToGait(), first.PenaltyState(), options.vd_mps};
   for (const double vd : speeds) {
     GaitProblemOptions o = options;
     o.vd_mps = vd;
     GaitProblem problem(model, o);
-    problem.InitializeFromGait(gait, gait.T * from / vd);
-    if (FLAGS_warm_penalties != "none") {
-      GaitPenaltyState carried = state;
-      if (FLAGS_warm_penalties == "multipliers") carried.rho = o.initial_rho;
-      problem.SetPenaltyState(carried);
-    }
+    StartFrom(warm, o, &problem);
     result = problem.Solve();
     std::printf("  vd = %.2f from %.2f:  %s, %2zu stages, %4d iterations, %.3f s, J1 %.8f\n", vd,
-                from, result.converged ? "converged" : "NOT converged", result.stages.size(),
-                result.total_iterations, result.wall_time_s, problem.CostJ1());
+                warm.vd_mps, result.converged ? "converged" : "NOT converged",
+                result.stages.size(), result.total_iterations, result.wall_time_s,
+                problem.CostJ1());
     if (!result.converged) return tools::kExitFailure;
-    gait = problem.ToGait();
-    state = problem.PenaltyState();
-    from = vd;
+    warm = WarmStart{problem.ToGait(), problem.PenaltyState(), vd};
   }
   std::printf("  the chain: %.3f s\n", SecondsSince(start));
   return tools::kExitOk;
@@ -165,14 +167,7 @@ int Run() {
   for (int r = 0; r < FLAGS_repetitions; ++r) {
     const auto start = std::chrono::steady_clock::now();
     GaitProblem problem(model, options);
-    if (warm) {
-      problem.InitializeFromGait(warm->gait, warm->gait.T * warm->vd_mps / options.vd_mps);
-      if (FLAGS_warm_penalties != "none") {
-        GaitPenaltyState state = warm->state;
-        if (FLAGS_warm_penalties == "multipliers") state.rho = options.initial_rho;
-        problem.SetPenaltyState(state);
-      }
-    }
+    if (warm) StartFrom(*warm, options, &problem);
     const GaitSolveResult result = problem.Solve();
     wall.push_back(SecondsSince(start));
     all_converged &= result.converged;
