@@ -184,6 +184,15 @@ struct Row {
   GaitVariables solution;  // the last cold start's, for the minimum check
 };
 
+// --ceres_speed_options on the options of a Ceres row.
+void ApplySpeedOptions(GaitProblemOptions* o) {
+  if (!FLAGS_ceres_speed_options) return;
+  o->hold_crossed_rows = true;
+  o->dynamics_by_chain_rule = true;
+  o->loose_stages = 4;
+  o->linear_solver = ceres::SPARSE_NORMAL_CHOLESKY;
+}
+
 GaitProblemOptions ProblemOptions() {
   GaitProblemOptions o;
   o.num_intervals = FLAGS_N;
@@ -224,12 +233,7 @@ void RunOnce(const BipedModel& model, bool derivative_test, bool timing_statisti
     row->solution = problem.Variables();
     return;
   }
-  if (FLAGS_ceres_speed_options) {
-    options.hold_crossed_rows = true;
-    options.dynamics_by_chain_rule = true;
-    options.loose_stages = 4;
-    options.linear_solver = ceres::SPARSE_NORMAL_CHOLESKY;
-  }
+  ApplySpeedOptions(&options);
   if (!row->ceres.name.empty()) {  // else GaitProblem's default
     options.linear_solver = row->ceres.linear_solver;
     options.sparse_library = row->ceres.sparse_library;
@@ -321,7 +325,7 @@ const char* HessianName(IpoptHessian hessian) {
 
 std::string DefaultCeresName() {
   GaitProblemOptions o;
-  if (FLAGS_ceres_speed_options) o.linear_solver = ceres::SPARSE_NORMAL_CHOLESKY;
+  ApplySpeedOptions(&o);
   std::string name = ceres::LinearSolverTypeToString(o.linear_solver);
   if (o.linear_solver == ceres::SPARSE_SCHUR ||
       o.linear_solver == ceres::SPARSE_NORMAL_CHOLESKY) {
